@@ -1,0 +1,38 @@
+# Shared warning flags for project targets (not for generated code).
+function(armstack_warnings target)
+  target_compile_options(${target} PRIVATE
+    $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
+endfunction()
+
+# armstack_add_library(NAME <name> SOURCES ... [DEPS ...] [PRIVATE_DEPS ...])
+# Creates armstack_<name> with alias armstack::<name>; headers live in
+# libs/<name>/include/armstack/<name>/.
+function(armstack_add_library)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(armstack_${ARG_NAME} ${ARG_SOURCES})
+  add_library(armstack::${ARG_NAME} ALIAS armstack_${ARG_NAME})
+  target_include_directories(armstack_${ARG_NAME} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+  target_link_libraries(armstack_${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_target_properties(armstack_${ARG_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  armstack_warnings(armstack_${ARG_NAME})
+endfunction()
+
+# armstack_add_gtest(NAME <name> SOURCES ... DEPS ... [LABELS ...] [TIMEOUT s])
+# One GoogleTest executable; every TEST becomes its own ctest entry.
+function(armstack_add_gtest)
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  armstack_warnings(${ARG_NAME})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  gtest_discover_tests(${ARG_NAME}
+    DISCOVERY_TIMEOUT 30
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+endfunction()

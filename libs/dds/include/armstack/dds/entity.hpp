@@ -1,0 +1,90 @@
+#pragma once
+// RAII owners of Cyclone DDS entities. Each handle has exactly one owner whose
+// destructor deletes it without throwing.
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "armstack/dds/error.hpp"
+
+namespace armstack::dds {
+
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t handle) : handle_(handle) {}
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  Entity(Entity&& other) noexcept : handle_(other.release()) {}
+  Entity& operator=(Entity&& other) noexcept;
+  ~Entity() { reset(); }
+
+  [[nodiscard]] dds_entity_t handle() const { return handle_; }
+  [[nodiscard]] explicit operator bool() const { return handle_ > 0; }
+  dds_entity_t release() noexcept;
+  void reset() noexcept;
+
+ private:
+  dds_entity_t handle_ = 0;
+};
+
+// Domain settings of a participant. The default configuration keeps all DDS
+// traffic on loopback (see domain.cpp); `config` replaces it (XML text or a
+// file:// URI); CYCLONEDDS_URI in the environment replaces both.
+struct DomainOptions {
+  uint32_t domain_id = 0;
+  std::string config;
+};
+
+// The built-in configuration: loopback only, no multicast, unicast discovery
+// with automatic participant indices (room for 100 processes per host).
+std::string default_domain_config();
+
+// What the participant will actually use, for logging: "CYCLONEDDS_URI=…",
+// "built-in loopback" or "deployment config".
+std::string describe_domain_config(const DomainOptions& options);
+
+class Participant {
+ public:
+  explicit Participant(const DomainOptions& options = {});
+  [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
+  [[nodiscard]] uint32_t domain_id() const { return domain_id_; }
+
+ private:
+  std::shared_ptr<void> domain_;  // keeps an explicitly configured domain alive
+  Entity entity_;
+  uint32_t domain_id_;
+};
+
+// Wakes a WaitSet from another thread (e.g. on shutdown).
+class GuardCondition {
+ public:
+  explicit GuardCondition(const Participant& participant);
+  void trigger();
+  void clear();
+  [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
+
+ private:
+  Entity entity_;
+};
+
+class WaitSet {
+ public:
+  explicit WaitSet(const Participant& participant);
+  // `tag` comes back from wait() when `entity` triggers.
+  void attach(dds_entity_t entity, intptr_t tag);
+  void detach(dds_entity_t entity);
+  // Waits up to `timeout`; returns the tags of the triggered entities (empty on timeout).
+  std::vector<intptr_t> wait(std::chrono::nanoseconds timeout);
+
+ private:
+  Entity entity_;
+};
+
+inline dds_duration_t to_dds(std::chrono::nanoseconds d) { return d.count(); }
+
+}  // namespace armstack::dds

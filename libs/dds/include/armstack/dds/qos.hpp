@@ -1,0 +1,51 @@
+#pragma once
+// Named QoS profiles: services pick one by name and never assemble QoS by hand.
+#include <dds/dds.h>
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace armstack::dds {
+
+enum class Reliability { best_effort, reliable };
+enum class Durability { volatile_, transient_local };
+
+struct QosProfile {
+  std::string name;
+  Reliability reliability = Reliability::reliable;
+  Durability durability = Durability::volatile_;
+  int32_t history_depth = 1;  // keep-last depth; never keep-all in a control loop
+  std::optional<std::chrono::nanoseconds> deadline;           // offered by writers only
+  std::optional<std::chrono::nanoseconds> liveliness_lease;   // automatic liveliness
+};
+
+// The stack's profiles (DESIGN.md "Topics and QoS"):
+//   command      goal, program              reliable, keep-last 16
+//   trajectory   cartesian/joint trajectory reliable, keep-last 4
+//   control      motor command              reliable, keep-last 1, deadline 20 ms
+//   state        joint/motor state          reliable, keep-last 1, deadline 20 ms
+//   status       goal status                reliable, transient-local, keep-last 64
+//   health       service health             best-effort, keep-last 1, liveliness 1 s
+//   request      ik request/reply           reliable, keep-last 16
+const QosProfile& profile(std::string_view name);
+const std::vector<QosProfile>& profiles();
+
+enum class EndpointKind { writer, reader };
+
+// Owns a dds_qos_t built from a profile.
+class Qos {
+ public:
+  Qos(const QosProfile& profile, EndpointKind kind);
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  ~Qos() { dds_delete_qos(qos_); }
+  [[nodiscard]] const dds_qos_t* get() const { return qos_; }
+
+ private:
+  dds_qos_t* qos_;
+};
+
+}  // namespace armstack::dds

@@ -1,0 +1,57 @@
+#include <stdexcept>
+
+#include "armstack/dds/topic.hpp"
+
+namespace armstack::dds {
+
+void validate_topic_name(const std::string& name) {
+  if (name.empty()) throw std::invalid_argument("empty DDS topic name");
+  if (name.front() >= '0' && name.front() <= '9') {
+    throw std::invalid_argument("DDS topic name '" + name + "' starts with a digit");
+  }
+  for (size_t i = 0; i < name.size(); ++i) {
+    const char c = name[i];
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '/';
+    if (!ok) {
+      throw std::invalid_argument("DDS topic name '" + name + "' has '" + std::string(1, c) +
+                                  "' at position " + std::to_string(i) +
+                                  ": only letters, digits, '_' and '/' are allowed");
+    }
+  }
+}
+
+uint32_t publication_matched(dds_entity_t writer) {
+  dds_publication_matched_status_t status;
+  check(dds_get_publication_matched_status(writer, &status), "get publication matched status");
+  return status.current_count;
+}
+
+uint32_t subscription_matched(dds_entity_t reader) {
+  dds_subscription_matched_status_t status;
+  check(dds_get_subscription_matched_status(reader, &status), "get subscription matched status");
+  return status.current_count;
+}
+
+bool wait_matched(const Participant& participant, dds_entity_t endpoint, uint32_t status_mask,
+                  uint32_t count, std::chrono::nanoseconds timeout) {
+  const bool is_writer = status_mask == DDS_PUBLICATION_MATCHED_STATUS;
+  auto current = [&] {
+    return is_writer ? publication_matched(endpoint) : subscription_matched(endpoint);
+  };
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  // The endpoint itself triggers the waitset when its matched status changes.
+  check(dds_set_status_mask(endpoint, status_mask), "set status mask");
+  WaitSet waitset(participant);
+  waitset.attach(endpoint, 0);
+  while (current() < count) {
+    const auto left = deadline - std::chrono::steady_clock::now();
+    if (left <= std::chrono::nanoseconds::zero()) return false;
+    waitset.wait(left);
+    uint32_t unused;  // reading the status resets the trigger
+    (void)dds_take_status(endpoint, &unused, status_mask);
+  }
+  return true;
+}
+
+}  // namespace armstack::dds

@@ -1,0 +1,13 @@
+# armstack::kinematics — pure kinematics of the 3R arm and the five-bar robot.
+# Eigen only: no DDS, no logging, no globals.
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+endif()
+
+armstack_add_library(NAME kinematics
+  SOURCES
+    src/arm3r.cpp
+    src/error.cpp
+    src/fivebar.cpp
+  DEPS Eigen3::Eigen)
+target_compile_features(armstack_kinematics PUBLIC cxx_std_20)

@@ -1,0 +1,24 @@
+#pragma once
+// Angle helpers shared by the solvers (radians, counter-clockwise positive).
+
+#include <cmath>
+#include <numbers>
+
+namespace armstack::kinematics {
+
+// Wraps an angle into (-pi, pi].
+inline double wrap_angle(double a) noexcept {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  double w = std::remainder(a, kTwoPi);  // [-pi, pi]
+  if (w <= -std::numbers::pi) w += kTwoPi;
+  return w;
+}
+
+// |a - b| measured the short way round, in [0, pi].
+inline double angle_distance(double a, double b) noexcept { return std::abs(wrap_angle(a - b)); }
+
+// Finds the representative angle + 2 pi k inside [lower, upper] that is nearest to
+// `reference`; returns false (leaving `angle` unchanged) if no representative fits.
+bool fit_angle_into_limits(double& angle, double lower, double upper, double reference) noexcept;
+
+}  // namespace armstack::kinematics

@@ -1,0 +1,486 @@
+// 3R anthropomorphic arm: forward kinematics, Jacobian and the closed-form inverse
+// kinematics of Petrescu et al. 2017 (positions eqs 1-38, velocities 39-43,
+// accelerations 44-48), with the corrections listed in EQUATIONS.md.
+
+#include "armstack/kinematics/arm3r.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "armstack/kinematics/angles.hpp"
+#include "common.hpp"
+
+namespace armstack::kinematics {
+
+using detail::num;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr const char* kJointNames[3] = {"phi10", "phi20", "theta"};
+
+std::optional<Error> check_limits(const JointLimits3* limits) {
+  if (limits == nullptr) return std::nullopt;
+  if (!limits->lower.allFinite() || !limits->upper.allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input, "joint limits are not finite");
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (limits->lower[i] > limits->upper[i]) {
+      Error e = detail::make_error(ErrorCode::invalid_input,
+                                   std::string("joint ") + std::to_string(i) + " (" +
+                                       kJointNames[i] + ") lower limit " +
+                                       num(limits->lower[i]) + " rad exceeds upper limit " +
+                                       num(limits->upper[i]) + " rad");
+      e.joint = i;
+      return e;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<Error> check_request(const Arm3RIkRequest& request) {
+  if (!request.position.allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "target position " + detail::describe_vector(request.position) +
+                                  " is not finite");
+  }
+  if (request.velocity && !request.velocity->allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "target velocity " + detail::describe_vector(*request.velocity) +
+                                  " is not finite");
+  }
+  if (request.acceleration && !request.acceleration->allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "target acceleration " +
+                                  detail::describe_vector(*request.acceleration) +
+                                  " is not finite");
+  }
+  if (request.acceleration && !request.velocity) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "an acceleration was given without a velocity");
+  }
+  if (!std::isfinite(request.seed_yaw)) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "seed yaw " + num(request.seed_yaw) + " is not finite");
+  }
+  if (!std::isfinite(request.singular_tolerance) || request.singular_tolerance < 0.0) {
+    return detail::make_error(ErrorCode::invalid_input, "singular tolerance " +
+                                                            num(request.singular_tolerance) +
+                                                            " must be finite and >= 0");
+  }
+  return std::nullopt;
+}
+
+// Per-target quantities shared by every branch.
+struct TargetFrame {
+  double x, y, z;
+  double r;          // hypot(x, y)
+  bool on_axis;      // r within the tolerance: yaw is free
+  double yaw_front;  // atan2(y, x), or the seed yaw on the axis
+};
+
+TargetFrame make_frame(const Arm3RGeometry& g, const Arm3RIkRequest& req, double seed_yaw) {
+  TargetFrame f{};
+  f.x = req.position.x();
+  f.y = req.position.y();
+  f.z = req.position.z();
+  f.r = std::hypot(f.x, f.y);
+  const double scale = g.d2 + g.d3 + std::abs(g.a1);
+  f.on_axis = f.r <= detail::kReachRelTol * scale;
+  f.yaw_front = f.on_axis ? seed_yaw : std::atan2(f.y, f.x);
+  return f;
+}
+
+// Limits check with 2 pi representatives; returns the first violated joint.
+std::optional<Error> apply_limits(Eigen::Vector3d& q, const JointLimits3& limits,
+                                  const Eigen::Vector3d& reference) {
+  for (int i = 0; i < 3; ++i) {
+    double a = q[i];
+    if (!fit_angle_into_limits(a, limits.lower[i], limits.upper[i], reference[i])) {
+      // Report the violation of the representative nearest the interval.
+      const double w = wrap_angle(q[i]);
+      const double below = limits.lower[i] - w;
+      const double above = w - limits.upper[i];
+      std::string msg = std::string("joint ") + std::to_string(i) + " (" + kJointNames[i] +
+                        ") = " + num(w) + " rad is ";
+      if (above > 0.0 && (below <= 0.0 || above <= below)) {
+        msg += num(above) + " rad above the upper limit " + num(limits.upper[i]) + " rad";
+      } else {
+        msg += num(below) + " rad below the lower limit " + num(limits.lower[i]) + " rad";
+      }
+      Error e = detail::make_error(ErrorCode::out_of_limits, std::move(msg));
+      e.joint = i;
+      return e;
+    }
+    q[i] = a;
+  }
+  return std::nullopt;
+}
+
+// One branch, inputs already validated. Limits are not applied here.
+Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkRequest& req,
+                                     const TargetFrame& f, Arm3RBranch branch) {
+  const bool front = branch.base == Base::front;
+  const double sb = front ? 1.0 : -1.0;  // xM = +-r - a1
+  const double sigma = branch.sigma >= 0 ? 1.0 : -1.0;
+  const double yaw = f.yaw_front + (front ? 0.0 : kPi);
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+
+  // Signed radial coordinate of the target along the branch's arm-plane direction.
+  const double rho_b = f.on_axis ? (f.x * cy + f.y * sy) : sb * f.r;
+  const double xM = rho_b - g.a1;
+  const double yM = f.z - g.d1;
+  const double d = std::hypot(xM, yM);
+
+  // ---- reach (eq 1 and the triangle inequality), with the ~1e-12 tolerance ----
+  const double reach = g.d2 + g.d3;
+  const double inner = std::abs(g.d2 - g.d3);
+  const double tol = detail::kReachRelTol * reach;
+  const char* side = front ? "front" : "back";
+  if (d > reach + tol) {
+    Error e = detail::make_error(ErrorCode::unreachable,
+                                 std::string("target ") + num(d) + " m from the shoulder (" +
+                                     side + " branch) is " + num(d - reach) +
+                                     " m beyond the reach " + num(reach) + " m");
+    e.out_of_reach_m = d - reach;
+    return e;
+  }
+  if (d < inner - tol) {
+    Error e = detail::make_error(ErrorCode::unreachable,
+                                 std::string("target ") + num(d) + " m from the shoulder (" +
+                                     side + " branch) is " + num(inner - d) +
+                                     " m inside the inner reach limit |d2 - d3| = " +
+                                     num(inner) + " m");
+    e.out_of_reach_m = inner - d;
+    return e;
+  }
+  if (d <= tol) {  // only possible when d2 = d3: target at the shoulder
+    Error e = detail::make_error(
+        ErrorCode::singular,
+        "target coincides with the shoulder (d = " + num(d) +
+            " m, d2 = d3): the direction phi of the shoulder-target chord is undefined");
+    e.singularity = Singularity::arm_folded;
+    return e;
+  }
+
+  // ---- positions, eqs 1, 10, 24, 27, 38 (phi by atan2, not sign() * acos) ----
+  const double phi = std::atan2(yM, xM);
+  const double cO2 = detail::clamp_unit((g.d2 * g.d2 + d * d - g.d3 * g.d3) / (2.0 * g.d2 * d));
+  const double cM = detail::clamp_unit((g.d3 * g.d3 + d * d - g.d2 * g.d2) / (2.0 * g.d3 * d));
+  const double O2 = std::acos(cO2);
+  const double M = std::acos(cM);
+  const double phi20 = phi + sigma * O2;
+  const double phi30 = phi - sigma * M;
+
+  Arm3RSolution sol;
+  sol.branch = Arm3RBranch{branch.base, sigma > 0 ? +1 : -1};
+  sol.q = Eigen::Vector3d(wrap_angle(yaw), wrap_angle(phi20), phi30 - phi20);
+  if (!req.velocity) return sol;
+
+  // ---- velocities, eqs 39-43 ----
+  const Eigen::Vector3d& v = *req.velocity;
+  const double sin_theta = std::sin(O2 + M);  // |sin(theta)|
+  if (sin_theta < req.singular_tolerance) {
+    const bool stretched = cO2 > 0.0 && cM > 0.0;
+    Error e = detail::make_error(
+        ErrorCode::singular,
+        std::string("arm ") + (stretched ? "stretched" : "folded") + " (|sin(theta)| = " +
+            num(sin_theta) + " < " + num(req.singular_tolerance) + ", d = " + num(d) +
+            " m vs " + (stretched ? "d2 + d3 = " + num(reach) : "|d2 - d3| = " + num(inner)) +
+            " m): joint rates are undefined");
+    e.singularity = stretched ? Singularity::arm_stretched : Singularity::arm_folded;
+    return e;
+  }
+
+  double yaw_dot = 0.0, xM_dot = 0.0, rdot = 0.0;
+  const double vh_norm = std::hypot(v.x(), v.y());
+  if (f.on_axis) {
+    // On the axis the arm plane is fixed by the (seed) yaw: a horizontal velocity
+    // along the arm-plane direction u is a radial rate, one across it would need an
+    // infinite yaw rate. The yaw rate is free; we choose 0.
+    const double along = v.x() * cy + v.y() * sy;
+    const double across = -v.x() * sy + v.y() * cy;
+    if (std::abs(across) > 1e-9 * vh_norm) {
+      Error e = detail::make_error(
+          ErrorCode::singular,
+          "target on the base axis with a horizontal velocity " + num(across) +
+              " m/s across the arm plane (yaw " + num(wrap_angle(yaw)) +
+              " rad): the yaw rate would be infinite");
+      e.singularity = Singularity::base_axis;
+      return e;
+    }
+    xM_dot = along;  // already signed for this branch
+  } else {
+    rdot = (f.x * v.x() + f.y * v.y()) / f.r;                // eq 39
+    yaw_dot = (f.x * v.y() - f.y * v.x()) / (f.r * f.r);     // eq 39
+    xM_dot = sb * rdot;
+  }
+  const double yM_dot = v.z();
+  const double cphi = xM / d, sphi = yM / d;
+  const double sO2 = std::sin(O2), sM = std::sin(M);
+  const double phi_dot = (yM_dot * cphi - xM_dot * sphi) / d;          // eq 39
+  const double d_dot = (xM * xM_dot + yM * yM_dot) / d;                // eq 39
+  const double O2_dot = d_dot * (g.d2 * cO2 - d) / (g.d2 * d * sO2);   // eq 40
+  const double M_dot = d_dot * (g.d3 * cM - d) / (g.d3 * d * sM);      // eq 42
+  const double w20 = phi_dot + sigma * O2_dot;                         // eq 41
+  const double w30 = phi_dot - sigma * M_dot;                          // eq 43
+  sol.qd = Eigen::Vector3d(yaw_dot, w20, w30 - w20);
+  if (!req.acceleration) return sol;
+
+  // ---- accelerations, eqs 44-48 (the text's "(64)" is (48); dddot uses xMdot^2) ----
+  const Eigen::Vector3d& a = *req.acceleration;
+  double yaw_ddot = 0.0, xM_ddot = 0.0;
+  if (f.on_axis) {
+    // rho = 0 and yaw_dot = 0: a_h = rho_ddot u + (rho yaw_ddot + 2 rho_dot yaw_dot) u_perp,
+    // so any acceleration across the arm plane is unattainable.
+    const double along = a.x() * cy + a.y() * sy;
+    const double across = -a.x() * sy + a.y() * cy;
+    if (std::abs(across) > 1e-9 * std::hypot(a.x(), a.y())) {
+      Error e = detail::make_error(
+          ErrorCode::singular,
+          "target on the base axis with a horizontal acceleration " + num(across) +
+              " m/s^2 across the arm plane (yaw " + num(wrap_angle(yaw)) +
+              " rad): the yaw acceleration would be infinite");
+      e.singularity = Singularity::base_axis;
+      return e;
+    }
+    xM_ddot = along;
+  } else {
+    const double rddot =
+        (v.x() * v.x() + v.y() * v.y() + f.x * a.x() + f.y * a.y() - rdot * rdot) / f.r;
+    yaw_ddot = (f.x * a.y() - f.y * a.x() - 2.0 * f.r * rdot * yaw_dot) / (f.r * f.r);
+    xM_ddot = sb * rddot;
+  }
+  const double yM_ddot = a.z();
+  const double phi_ddot = (yM_ddot * cphi - xM_ddot * sphi - 2.0 * d_dot * phi_dot) / d;  // 44
+  const double d_ddot =
+      (xM_dot * xM_dot + yM_dot * yM_dot + xM * xM_ddot + yM * yM_ddot - d_dot * d_dot) /
+      d;  // eq 44
+  const double O2_ddot = (d_ddot * (g.d2 * cO2 - d) - d_dot * d_dot -
+                          2.0 * g.d2 * d_dot * O2_dot * sO2 - d * g.d2 * O2_dot * O2_dot * cO2) /
+                         (g.d2 * d * sO2);  // eq 45
+  const double M_ddot = (d_ddot * (g.d3 * cM - d) - d_dot * d_dot -
+                         2.0 * g.d3 * d_dot * M_dot * sM - d * g.d3 * M_dot * M_dot * cM) /
+                        (g.d3 * d * sM);  // eq 47
+  const double e20 = phi_ddot + sigma * O2_ddot;  // eq 46
+  const double e30 = phi_ddot - sigma * M_ddot;   // eq 48
+  sol.qdd = Eigen::Vector3d(yaw_ddot, e20, e30 - e20);
+  return sol;
+}
+
+// Picks the error to report when no branch succeeded: the one closest to success.
+int error_rank(const Error& e) {
+  switch (e.code) {
+    case ErrorCode::out_of_limits:
+      return 0;
+    case ErrorCode::singular:
+      return 1;
+    case ErrorCode::unreachable:
+      return 2;
+    case ErrorCode::invalid_input:
+      return 3;
+  }
+  return 4;
+}
+
+bool better_error(const Error& a, const Error& b) {
+  if (error_rank(a) != error_rank(b)) return error_rank(a) < error_rank(b);
+  return a.code == ErrorCode::unreachable && a.out_of_reach_m < b.out_of_reach_m;
+}
+
+std::optional<Error> validate_all(const Arm3RGeometry& g, const Arm3RIkRequest& req,
+                                  const JointLimits3* limits) {
+  if (auto e = arm3r_check_geometry(g)) return e;
+  if (auto e = check_request(req)) return e;
+  return check_limits(limits);
+}
+
+Expected<Arm3RIkResult> solve_all_impl(const Arm3RGeometry& g, const Arm3RIkRequest& req,
+                                       const JointLimits3* limits, bool drop,
+                                       double seed_yaw) {
+  const TargetFrame f = make_frame(g, req, seed_yaw);
+  Arm3RIkResult result;
+  result.base_yaw_free = f.on_axis;
+  result.solutions.reserve(4);
+  std::optional<Error> best;
+  for (const Arm3RBranch& b : kArm3RBranches) {
+    auto s = solve_branch(g, req, f, b);
+    if (!s) {
+      if (!best || better_error(s.error(), *best)) best = s.error();
+      continue;
+    }
+    if (limits) {
+      if (auto e = apply_limits(s->q, *limits, s->q)) {
+        s->within_limits = false;
+        if (drop) {
+          if (!best || better_error(*e, *best)) best = std::move(*e);
+          continue;
+        }
+      }
+    }
+    result.solutions.push_back(std::move(*s));
+  }
+  if (result.solutions.empty()) {
+    best->message = "no IK branch: " + best->message;
+    return std::move(*best);
+  }
+  return result;
+}
+
+}  // namespace
+
+void Arm3RGeometry::validate() const {
+  if (auto e = arm3r_check_geometry(*this)) throw std::invalid_argument(e->message);
+}
+
+std::optional<Error> arm3r_check_geometry(const Arm3RGeometry& g) {
+  if (!std::isfinite(g.d1) || !std::isfinite(g.d2) || !std::isfinite(g.d3) ||
+      !std::isfinite(g.a1)) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "3R geometry is not finite: d1 = " + num(g.d1) + ", d2 = " +
+                                  num(g.d2) + ", d3 = " + num(g.d3) + ", a1 = " + num(g.a1));
+  }
+  if (!(g.d2 > 0.0) || !(g.d3 > 0.0)) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "3R link lengths must be positive: d2 = " + num(g.d2) +
+                                  " m, d3 = " + num(g.d3) + " m");
+  }
+  return std::nullopt;
+}
+
+double arm3r_rho(const Arm3RGeometry& g, const Eigen::Vector3d& q) {
+  return g.a1 + g.d2 * std::cos(q[1]) + g.d3 * std::cos(q[1] + q[2]);
+}
+
+Eigen::Vector3d arm3r_forward(const Arm3RGeometry& g, const Eigen::Vector3d& q) {
+  const double phi30 = q[1] + q[2];
+  const double rho = g.a1 + g.d2 * std::cos(q[1]) + g.d3 * std::cos(phi30);
+  return {rho * std::cos(q[0]), rho * std::sin(q[0]),
+          g.d1 + g.d2 * std::sin(q[1]) + g.d3 * std::sin(phi30)};
+}
+
+Eigen::Matrix3d arm3r_jacobian(const Arm3RGeometry& g, const Eigen::Vector3d& q) {
+  const double c1 = std::cos(q[0]), s1 = std::sin(q[0]);
+  const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
+  const double c23 = std::cos(q[1] + q[2]), s23 = std::sin(q[1] + q[2]);
+  const double rho = g.a1 + g.d2 * c2 + g.d3 * c23;
+  const double rho2 = -g.d2 * s2 - g.d3 * s23, z2 = g.d2 * c2 + g.d3 * c23;
+  const double rho3 = -g.d3 * s23, z3 = g.d3 * c23;
+  Eigen::Matrix3d J;
+  J << -rho * s1, rho2 * c1, rho3 * c1,  //
+      rho * c1, rho2 * s1, rho3 * s1,    //
+      0.0, z2, z3;
+  return J;
+}
+
+Eigen::Vector3d arm3r_forward_velocity(const Arm3RGeometry& g, const Eigen::Vector3d& q,
+                                       const Eigen::Vector3d& qd) {
+  return arm3r_jacobian(g, q) * qd;
+}
+
+Eigen::Matrix3d arm3r_jacobian_dot(const Arm3RGeometry& g, const Eigen::Vector3d& q,
+                                   const Eigen::Vector3d& qd) {
+  const double c1 = std::cos(q[0]), s1 = std::sin(q[0]);
+  const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
+  const double c23 = std::cos(q[1] + q[2]), s23 = std::sin(q[1] + q[2]);
+  const double w1 = qd[0], w2 = qd[1], w3 = qd[1] + qd[2];  // yaw, phi20, phi30 rates
+  const double rho = g.a1 + g.d2 * c2 + g.d3 * c23;
+  const double rho2 = -g.d2 * s2 - g.d3 * s23;
+  const double rho3 = -g.d3 * s23;
+  const double rho_dot = -g.d2 * s2 * w2 - g.d3 * s23 * w3;
+  const double rho2_dot = -g.d2 * c2 * w2 - g.d3 * c23 * w3;
+  const double rho3_dot = -g.d3 * c23 * w3;
+  const double z2_dot = -g.d2 * s2 * w2 - g.d3 * s23 * w3;
+  const double z3_dot = -g.d3 * s23 * w3;
+  Eigen::Matrix3d Jd;
+  Jd << -rho_dot * s1 - rho * c1 * w1, rho2_dot * c1 - rho2 * s1 * w1,
+      rho3_dot * c1 - rho3 * s1 * w1,  //
+      rho_dot * c1 - rho * s1 * w1, rho2_dot * s1 + rho2 * c1 * w1,
+      rho3_dot * s1 + rho3 * c1 * w1,  //
+      0.0, z2_dot, z3_dot;
+  return Jd;
+}
+
+Eigen::Vector3d arm3r_forward_acceleration(const Arm3RGeometry& g, const Eigen::Vector3d& q,
+                                           const Eigen::Vector3d& qd,
+                                           const Eigen::Vector3d& qdd) {
+  return arm3r_jacobian(g, q) * qdd + arm3r_jacobian_dot(g, q, qd) * qd;
+}
+
+Arm3RBranch arm3r_branch_of(const Arm3RGeometry& g, const Eigen::Vector3d& q) {
+  const double rho = arm3r_rho(g, q);
+  const double theta = wrap_angle(q[2]);
+  return Arm3RBranch{rho >= 0.0 ? Base::front : Base::back, theta > 0.0 ? -1 : +1};
+}
+
+Expected<Arm3RSolution> arm3r_solve(const Arm3RGeometry& g, const Arm3RIkRequest& req,
+                                    Arm3RBranch branch, const JointLimits3* limits) {
+  if (auto e = validate_all(g, req, limits)) return std::move(*e);
+  if (branch.sigma != 1 && branch.sigma != -1) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "branch sigma must be +1 or -1, got " +
+                                  std::to_string(branch.sigma));
+  }
+  const TargetFrame f = make_frame(g, req, req.seed_yaw);
+  auto s = solve_branch(g, req, f, branch);
+  if (s && limits) {
+    if (auto e = apply_limits(s->q, *limits, s->q)) return std::move(*e);
+  }
+  return s;
+}
+
+Expected<Arm3RIkResult> arm3r_solve_all(const Arm3RGeometry& g, const Arm3RIkRequest& req,
+                                        const JointLimits3* limits) {
+  return arm3r_solve_all(g, req, limits, Arm3RSolveOptions{});
+}
+
+Expected<Arm3RIkResult> arm3r_solve_all(const Arm3RGeometry& g, const Arm3RIkRequest& req,
+                                        const JointLimits3* limits,
+                                        const Arm3RSolveOptions& options) {
+  if (auto e = validate_all(g, req, limits)) return std::move(*e);
+  return solve_all_impl(g, req, limits, options.drop_out_of_limits, req.seed_yaw);
+}
+
+Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RIkRequest& req,
+                                            const Eigen::Vector3d& current,
+                                            const JointLimits3* limits) {
+  if (auto e = validate_all(g, req, limits)) return std::move(*e);
+  if (!current.allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input, "current configuration " +
+                                                            detail::describe_vector(current) +
+                                                            " is not finite");
+  }
+  auto all = solve_all_impl(g, req, nullptr, false, current[0]);
+  if (!all) return all.error();
+  double best_dist = std::numeric_limits<double>::infinity();
+  std::optional<Arm3RSolution> best;
+  std::optional<Error> limit_error;
+  for (Arm3RSolution& s : all->solutions) {
+    Eigen::Vector3d q = s.q;
+    if (limits) {
+      if (auto e = apply_limits(q, *limits, current)) {
+        if (!limit_error) limit_error = std::move(*e);
+        continue;
+      }
+    } else {
+      for (int i = 0; i < 3; ++i) q[i] = current[i] + wrap_angle(q[i] - current[i]);
+    }
+    const double dist = (q - current).norm();
+    if (dist < best_dist) {
+      best_dist = dist;
+      s.q = q;
+      best = s;
+    }
+  }
+  if (!best) {
+    limit_error->message = "no IK branch within the joint limits: " + limit_error->message;
+    return std::move(*limit_error);
+  }
+  return std::move(*best);
+}
+
+}  // namespace armstack::kinematics

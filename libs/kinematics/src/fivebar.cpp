@@ -1,0 +1,440 @@
+// Five-bar planar parallel robot: forward/inverse kinematics, Jacobians, rates.
+// Corrected forms of Al-azzawi et al. 2024 eqs (1)-(15); see fivebar.hpp and
+// EQUATIONS.md section 2 for the conventions and the errata.
+
+#include "armstack/kinematics/fivebar.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <stdexcept>
+
+#include "armstack/kinematics/angles.hpp"
+#include "common.hpp"
+
+namespace armstack::kinematics {
+
+using detail::num;
+
+namespace {
+
+constexpr const char* kJointNames[2] = {"theta1", "theta4"};
+// FK flags a singularity when the normalised determinant is below this: at an exact
+// type-2 pose, h = sqrt(l3^2 - a^2) of rounding-level a carries ~1e-8 relative noise.
+constexpr double kFkSingularTol = 1e-6;
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+struct Leg {
+  Eigen::Vector2d base;
+  double proximal, distal;
+};
+
+Leg leg(const FiveBarGeometry& g, int i) {
+  return i == 0 ? Leg{{g.l0, 0.0}, g.l1, g.l2} : Leg{{-g.l0, 0.0}, g.l4, g.l3};
+}
+
+std::optional<Error> check_limits(const JointLimits2* limits) {
+  if (limits == nullptr) return std::nullopt;
+  if (!limits->lower.allFinite() || !limits->upper.allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input, "joint limits are not finite");
+  }
+  for (int i = 0; i < 2; ++i) {
+    if (limits->lower[i] > limits->upper[i]) {
+      Error e = detail::make_error(ErrorCode::invalid_input,
+                                   std::string("joint ") + std::to_string(i) + " (" +
+                                       kJointNames[i] + ") lower limit " +
+                                       num(limits->lower[i]) + " rad exceeds upper limit " +
+                                       num(limits->upper[i]) + " rad");
+      e.joint = i;
+      return e;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<Error> check_request(const FiveBarIkRequest& r) {
+  if (!r.position.allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input, "target position " +
+                                                            detail::describe_vector(r.position) +
+                                                            " is not finite");
+  }
+  if (r.velocity && !r.velocity->allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input, "target velocity " +
+                                                            detail::describe_vector(*r.velocity) +
+                                                            " is not finite");
+  }
+  if (r.acceleration && !r.acceleration->allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "target acceleration " + detail::describe_vector(*r.acceleration) +
+                                  " is not finite");
+  }
+  if (r.acceleration && !r.velocity) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "an acceleration was given without a velocity");
+  }
+  if (!std::isfinite(r.singular_tolerance) || r.singular_tolerance < 0.0) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "singular tolerance " + num(r.singular_tolerance) +
+                                  " must be finite and >= 0");
+  }
+  return std::nullopt;
+}
+
+std::optional<Error> apply_limits(Eigen::Vector2d& q, const JointLimits2& limits) {
+  for (int i = 0; i < 2; ++i) {
+    double a = q[i];
+    if (!fit_angle_into_limits(a, limits.lower[i], limits.upper[i], q[i])) {
+      const double w = wrap_angle(q[i]);
+      const double below = limits.lower[i] - w;
+      const double above = w - limits.upper[i];
+      std::string msg = std::string("joint ") + std::to_string(i) + " (" + kJointNames[i] +
+                        ") = " + num(w) + " rad is ";
+      if (above > 0.0 && (below <= 0.0 || above <= below)) {
+        msg += num(above) + " rad above the upper limit " + num(limits.upper[i]) + " rad";
+      } else {
+        msg += num(below) + " rad below the lower limit " + num(limits.lower[i]) + " rad";
+      }
+      Error e = detail::make_error(ErrorCode::out_of_limits, std::move(msg));
+      e.joint = i;
+      return e;
+    }
+    q[i] = a;
+  }
+  return std::nullopt;
+}
+
+// Inputs validated; limits not applied.
+Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRequest& req,
+                                     FiveBarMode mode) {
+  const Eigen::Vector2d& E = req.position;
+  FiveBarSolution sol;
+  sol.mode = mode;
+  Eigen::Vector2d P[2];
+  for (int i = 0; i < 2; ++i) {
+    const Leg L = leg(g, i);
+    const Eigen::Vector2d rel = E - L.base;
+    const double r = rel.norm();
+    const double reach = L.proximal + L.distal;
+    const double inner = std::abs(L.proximal - L.distal);
+    const double tol = detail::kReachRelTol * reach;
+    const std::string who = std::string("leg ") + std::to_string(i) + " (" + kJointNames[i] + ")";
+    if (r > reach + tol) {
+      Error e = detail::make_error(ErrorCode::unreachable,
+                                   "target " + num(r) + " m from the base of " + who + " is " +
+                                       num(r - reach) + " m beyond its reach " + num(reach) +
+                                       " m");
+      e.out_of_reach_m = r - reach;
+      e.joint = i;
+      return e;
+    }
+    if (r < inner - tol) {
+      Error e = detail::make_error(ErrorCode::unreachable,
+                                   "target " + num(r) + " m from the base of " + who + " is " +
+                                       num(inner - r) + " m inside its inner reach limit " +
+                                       num(inner) + " m");
+      e.out_of_reach_m = inner - r;
+      e.joint = i;
+      return e;
+    }
+    if (r <= tol) {
+      Error e = detail::make_error(ErrorCode::singular,
+                                   "target coincides with the base of " + who +
+                                       " (equal link lengths): its angle is undefined");
+      e.singularity = Singularity::type1;
+      e.joint = i;
+      return e;
+    }
+    const double s = i == 0 ? mode.s1 : mode.s4;
+    const double cb =
+        detail::clamp_unit((L.proximal * L.proximal + r * r - L.distal * L.distal) /
+                           (2.0 * L.proximal * r));
+    const double t = std::atan2(rel.y(), rel.x()) + (s >= 0 ? 1.0 : -1.0) * std::acos(cb);
+    sol.q[i] = wrap_angle(t);
+    P[i] = L.base + L.proximal * Eigen::Vector2d(std::cos(t), std::sin(t));
+  }
+  if (!req.velocity) return sol;
+
+  const Eigen::Vector2d& Ed = *req.velocity;
+  double k[2];
+  for (int i = 0; i < 2; ++i) {
+    const Leg L = leg(g, i);
+    const Eigen::Vector2d n(-std::sin(sol.q[i]), std::cos(sol.q[i]));
+    k[i] = (E - P[i]).dot(n);  // = l_distal sin(angle proximal -> distal)
+    if (std::abs(k[i]) < req.singular_tolerance * L.distal) {
+      Error e = detail::make_error(
+          ErrorCode::singular, std::string("type-1 singularity: leg ") + std::to_string(i) +
+                                   " (" + kJointNames[i] + ") is " +
+                                   ((E - P[i]).dot(P[i] - L.base) > 0 ? "stretched" : "folded") +
+                                   " (|sin| = " + num(std::abs(k[i]) / L.distal) + " < " +
+                                   num(req.singular_tolerance) +
+                                   "): the joint rate is undefined");
+      e.singularity = Singularity::type1;
+      e.joint = i;
+      return e;
+    }
+    sol.qd[i] = (E - P[i]).dot(Ed) / (L.proximal * k[i]);  // row i of B^-1 A Edot
+  }
+  if (!req.acceleration) return sol;
+
+  const Eigen::Vector2d& Edd = *req.acceleration;
+  for (int i = 0; i < 2; ++i) {
+    const Leg L = leg(g, i);
+    const Eigen::Vector2d e_i(std::cos(sol.q[i]), std::sin(sol.q[i]));
+    const Eigen::Vector2d n(-e_i.y(), e_i.x());
+    const Eigen::Vector2d Pd = L.proximal * sol.qd[i] * n;
+    const Eigen::Vector2d rel = E - P[i];
+    // tddot_i = [(E-P_i).Eddot + l_i tdot_i^2 (E-P_i).e_i + |Edot - Pdot_i|^2] / (l_i k_i)
+    sol.qdd[i] = (rel.dot(Edd) + L.proximal * sol.qd[i] * sol.qd[i] * rel.dot(e_i) +
+                  (Ed - Pd).squaredNorm()) /
+                 (L.proximal * k[i]);
+  }
+  return sol;
+}
+
+int error_rank(const Error& e) {
+  switch (e.code) {
+    case ErrorCode::out_of_limits:
+      return 0;
+    case ErrorCode::singular:
+      return 1;
+    case ErrorCode::unreachable:
+      return 2;
+    case ErrorCode::invalid_input:
+      return 3;
+  }
+  return 4;
+}
+
+}  // namespace
+
+void FiveBarGeometry::validate() const {
+  if (auto e = fivebar_check_geometry(*this)) throw std::invalid_argument(e->message);
+}
+
+std::optional<Error> fivebar_check_geometry(const FiveBarGeometry& g) {
+  const bool finite = std::isfinite(g.l0) && std::isfinite(g.l1) && std::isfinite(g.l2) &&
+                      std::isfinite(g.l3) && std::isfinite(g.l4);
+  if (!finite || !(g.l0 >= 0.0) || !(g.l1 > 0.0) || !(g.l2 > 0.0) || !(g.l3 > 0.0) ||
+      !(g.l4 > 0.0)) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "five-bar geometry needs finite l0 >= 0 and l1..l4 > 0: l0 = " +
+                                  num(g.l0) + ", l1 = " + num(g.l1) + ", l2 = " + num(g.l2) +
+                                  ", l3 = " + num(g.l3) + ", l4 = " + num(g.l4));
+  }
+  return std::nullopt;
+}
+
+Eigen::Matrix2d fivebar_elbows(const FiveBarGeometry& g, const Eigen::Vector2d& q) {
+  Eigen::Matrix2d P;
+  P.col(0) = Eigen::Vector2d(g.l0 + g.l1 * std::cos(q[0]), g.l1 * std::sin(q[0]));
+  P.col(1) = Eigen::Vector2d(-g.l0 + g.l4 * std::cos(q[1]), g.l4 * std::sin(q[1]));
+  return P;
+}
+
+Expected<FiveBarSolution> fivebar_solve(const FiveBarGeometry& g, const FiveBarIkRequest& req,
+                                        FiveBarMode mode, const JointLimits2* limits) {
+  if (auto e = fivebar_check_geometry(g)) return std::move(*e);
+  if (auto e = check_request(req)) return std::move(*e);
+  if (auto e = check_limits(limits)) return std::move(*e);
+  if ((mode.s1 != 1 && mode.s1 != -1) || (mode.s4 != 1 && mode.s4 != -1)) {
+    return detail::make_error(ErrorCode::invalid_input, "working mode signs must be +1 or -1");
+  }
+  auto s = solve_mode(g, req, mode);
+  if (s && limits) {
+    if (auto e = apply_limits(s->q, *limits)) return std::move(*e);
+  }
+  return s;
+}
+
+Expected<std::vector<FiveBarSolution>> fivebar_solve_all(const FiveBarGeometry& g,
+                                                         const FiveBarIkRequest& req,
+                                                         const JointLimits2* limits) {
+  return fivebar_solve_all(g, req, limits, FiveBarSolveOptions{});
+}
+
+Expected<std::vector<FiveBarSolution>> fivebar_solve_all(const FiveBarGeometry& g,
+                                                         const FiveBarIkRequest& req,
+                                                         const JointLimits2* limits,
+                                                         const FiveBarSolveOptions& options) {
+  if (auto e = fivebar_check_geometry(g)) return std::move(*e);
+  if (auto e = check_request(req)) return std::move(*e);
+  if (auto e = check_limits(limits)) return std::move(*e);
+  std::vector<FiveBarSolution> out;
+  out.reserve(4);
+  std::optional<Error> best;
+  for (const FiveBarMode& m : kFiveBarModes) {
+    auto s = solve_mode(g, req, m);
+    if (!s) {
+      // Reachability does not depend on the mode: the first failure says it all,
+      // except that rates may fail in one mode only.
+      if (!best || error_rank(s.error()) < error_rank(*best)) best = s.error();
+      continue;
+    }
+    if (limits) {
+      if (auto e = apply_limits(s->q, *limits)) {
+        s->within_limits = false;
+        if (options.drop_out_of_limits) {
+          if (!best || error_rank(*e) < error_rank(*best)) best = std::move(*e);
+          continue;
+        }
+      }
+    }
+    out.push_back(std::move(*s));
+  }
+  if (out.empty()) {
+    best->message = "no IK working mode: " + best->message;
+    return std::move(*best);
+  }
+  return out;
+}
+
+Expected<FiveBarFkSolution> fivebar_forward(const FiveBarGeometry& g, const Eigen::Vector2d& q,
+                                            int kappa) {
+  if (auto e = fivebar_check_geometry(g)) return std::move(*e);
+  if (!q.allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "joint angles " + detail::describe_vector(q) + " are not finite");
+  }
+  if (kappa != 1 && kappa != -1) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "assembly mode kappa must be +1 or -1, got " + std::to_string(kappa));
+  }
+  const Eigen::Matrix2d P = fivebar_elbows(g, q);
+  const Eigen::Vector2d P1 = P.col(0), P4 = P.col(1);
+  const double c = (P1 - P4).norm();
+  const double reach = g.l2 + g.l3;
+  const double inner = std::abs(g.l2 - g.l3);
+  const double tol = detail::kReachRelTol * reach;
+  if (c > reach + tol) {
+    Error e = detail::make_error(ErrorCode::unreachable,
+                                 "no assembly: the elbows are " + num(c) + " m apart, " +
+                                     num(c - reach) + " m more than l2 + l3 = " + num(reach) +
+                                     " m");
+    e.out_of_reach_m = c - reach;
+    return e;
+  }
+  if (c < inner - tol) {
+    Error e = detail::make_error(ErrorCode::unreachable,
+                                 "no assembly: the elbows are " + num(c) + " m apart, " +
+                                     num(inner - c) + " m less than |l2 - l3| = " + num(inner) +
+                                     " m");
+    e.out_of_reach_m = inner - c;
+    return e;
+  }
+  if (c <= tol) {
+    Error e = detail::make_error(ErrorCode::singular,
+                                 "the elbows coincide (l2 = l3): the end effector can be "
+                                 "anywhere on a circle");
+    e.singularity = Singularity::type2;
+    return e;
+  }
+  const Eigen::Vector2d u = (P1 - P4) / c;
+  const double a = (g.l3 * g.l3 - g.l2 * g.l2 + c * c) / (2.0 * c);
+  const double h2 = g.l3 * g.l3 - a * a;
+  const double h = h2 > 0.0 ? std::sqrt(h2) : 0.0;  // within tolerance of a type-2 pose
+  FiveBarFkSolution out;
+  out.kappa = kappa;
+  out.xy = P4 + a * u + static_cast<double>(kappa) * h * Eigen::Vector2d(-u.y(), u.x());
+  out.singular = fivebar_singularity(g, q, out.xy, kFkSingularTol);
+  return out;
+}
+
+Expected<std::vector<FiveBarFkSolution>> fivebar_forward_all(const FiveBarGeometry& g,
+                                                             const Eigen::Vector2d& q) {
+  std::vector<FiveBarFkSolution> out;
+  out.reserve(2);
+  for (int kappa : {+1, -1}) {
+    auto s = fivebar_forward(g, q, kappa);
+    if (!s) return s.error();
+    out.push_back(*s);
+  }
+  return out;
+}
+
+FiveBarJacobians fivebar_jacobians(const FiveBarGeometry& g, const Eigen::Vector2d& q,
+                                   const Eigen::Vector2d& E) {
+  const Eigen::Matrix2d P = fivebar_elbows(g, q);
+  const Eigen::Vector2d r1 = E - P.col(0), r4 = E - P.col(1);
+  const Eigen::Vector2d n1(-std::sin(q[0]), std::cos(q[0]));
+  const Eigen::Vector2d n4(-std::sin(q[1]), std::cos(q[1]));
+  FiveBarJacobians j;
+  j.A << r1.x(), r1.y(), r4.x(), r4.y();
+  j.B << g.l1 * r1.dot(n1), 0.0, 0.0, g.l4 * r4.dot(n4);
+  return j;
+}
+
+Singularity fivebar_singularity(const FiveBarGeometry& g, const Eigen::Vector2d& q,
+                                const Eigen::Vector2d& E, double tol) {
+  const Eigen::Matrix2d P = fivebar_elbows(g, q);
+  const Eigen::Vector2d r1 = E - P.col(0), r4 = E - P.col(1);
+  if (std::abs(cross2(r1, r4)) < tol * g.l2 * g.l3) return Singularity::type2;
+  const Eigen::Vector2d n1(-std::sin(q[0]), std::cos(q[0]));
+  const Eigen::Vector2d n4(-std::sin(q[1]), std::cos(q[1]));
+  if (std::abs(r1.dot(n1)) < tol * g.l2 || std::abs(r4.dot(n4)) < tol * g.l3) {
+    return Singularity::type1;
+  }
+  return Singularity::none;
+}
+
+Expected<Eigen::Vector2d> fivebar_forward_velocity(const FiveBarGeometry& g,
+                                                   const Eigen::Vector2d& q,
+                                                   const Eigen::Vector2d& E,
+                                                   const Eigen::Vector2d& qd, double tol) {
+  if (auto e = fivebar_check_geometry(g)) return std::move(*e);
+  if (!q.allFinite() || !E.allFinite() || !qd.allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input, "five-bar rate inputs are not finite");
+  }
+  const FiveBarJacobians j = fivebar_jacobians(g, q, E);
+  const double det_a = j.A.determinant();
+  if (!(std::abs(det_a) >= tol * g.l2 * g.l3)) {
+    Error e = detail::make_error(ErrorCode::singular,
+                                 "type-2 singularity: the distal links are collinear "
+                                 "(|det A| / (l2 l3) = " +
+                                     num(std::abs(det_a) / (g.l2 * g.l3)) + " < " + num(tol) +
+                                     "): the end-effector rate is undefined");
+    e.singularity = Singularity::type2;
+    return e;
+  }
+  return Eigen::Vector2d(j.A.inverse() * (j.B * qd));
+}
+
+Expected<Eigen::Vector2d> fivebar_forward_acceleration(const FiveBarGeometry& g,
+                                                       const Eigen::Vector2d& q,
+                                                       const Eigen::Vector2d& E,
+                                                       const Eigen::Vector2d& qd,
+                                                       const Eigen::Vector2d& qdd, double tol) {
+  if (!qdd.allFinite()) {
+    return detail::make_error(ErrorCode::invalid_input, "five-bar rate inputs are not finite");
+  }
+  auto vel = fivebar_forward_velocity(g, q, E, qd, tol);
+  if (!vel) return vel;
+  const Eigen::Vector2d Ed = *vel;
+  const FiveBarJacobians j = fivebar_jacobians(g, q, E);
+  const Eigen::Matrix2d P = fivebar_elbows(g, q);
+  const double l[2] = {g.l1, g.l4};
+  Eigen::Vector2d c;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector2d e_i(std::cos(q[i]), std::sin(q[i]));
+    const Eigen::Vector2d Pd = l[i] * qd[i] * Eigen::Vector2d(-e_i.y(), e_i.x());
+    c[i] = l[i] * qd[i] * qd[i] * (E - P.col(i)).dot(e_i) + (Ed - Pd).squaredNorm();
+  }
+  return Eigen::Vector2d(j.A.inverse() * (j.B * qdd - c));
+}
+
+FiveBarMode fivebar_mode_of(const FiveBarGeometry& g, const Eigen::Vector2d& q,
+                            const Eigen::Vector2d& E) {
+  const Eigen::Matrix2d P = fivebar_elbows(g, q);
+  const Eigen::Vector2d B1(g.l0, 0.0), B4(-g.l0, 0.0);
+  return FiveBarMode{cross2(E - B1, P.col(0) - B1) >= 0.0 ? +1 : -1,
+                     cross2(E - B4, P.col(1) - B4) >= 0.0 ? +1 : -1};
+}
+
+int fivebar_assembly_mode(const FiveBarGeometry& g, const Eigen::Vector2d& q,
+                          const Eigen::Vector2d& E) {
+  const Eigen::Matrix2d P = fivebar_elbows(g, q);
+  return cross2(P.col(0) - P.col(1), E - P.col(1)) >= 0.0 ? +1 : -1;
+}
+
+}  // namespace armstack::kinematics

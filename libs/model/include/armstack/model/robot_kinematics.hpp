@@ -1,0 +1,37 @@
+#pragma once
+#include <Eigen/Core>
+#include <memory>
+
+#include "armstack/config/robot.hpp"
+#include "armstack/kinematics/arm3r.hpp"
+
+namespace armstack::model {
+
+struct CartesianState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();      // m (five-bar: z = 0)
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // m/s
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // m/s^2
+};
+
+struct JointState {
+  Eigen::VectorXd position, velocity, acceleration;
+};
+
+class RobotKinematics {
+ public:
+  virtual ~RobotKinematics() = default;
+  [[nodiscard]] virtual Eigen::Index dof() const = 0;
+  // End-effector position; five-bar: z = 0. Error for a five-bar pose that
+  // cannot be assembled.
+  [[nodiscard]] virtual kinematics::Expected<Eigen::Vector3d> forward(
+      const Eigen::VectorXd& q) const = 0;
+  // Joint position, velocity and acceleration for a Cartesian state, on the
+  // branch nearest to `current` (3R) or the configured working mode (five-bar),
+  // within the config's joint limits.
+  [[nodiscard]] virtual kinematics::Expected<JointState> inverse(
+      const CartesianState& target, const Eigen::VectorXd& current) const = 0;
+};
+
+std::unique_ptr<RobotKinematics> make_kinematics(const config::RobotConfig& robot);
+
+}  // namespace armstack::model

@@ -1,0 +1,81 @@
+#include "armstack/model/robot_kinematics.hpp"
+
+#include "armstack/kinematics/fivebar.hpp"
+
+namespace armstack::model {
+
+namespace {
+
+class Arm3RKinematics final : public RobotKinematics {
+ public:
+  explicit Arm3RKinematics(const config::RobotConfig& robot)
+      : geometry_(config::arm3r_geometry(robot)), limits_(config::arm3r_limits(robot)) {}
+
+  [[nodiscard]] Eigen::Index dof() const override { return 3; }
+
+  [[nodiscard]] kinematics::Expected<Eigen::Vector3d> forward(
+      const Eigen::VectorXd& q) const override {
+    return kinematics::arm3r_forward(geometry_, Eigen::Vector3d(q.head<3>()));
+  }
+
+  [[nodiscard]] kinematics::Expected<JointState> inverse(
+      const CartesianState& target, const Eigen::VectorXd& current) const override {
+    kinematics::Arm3RIkRequest request;
+    request.position = target.position;
+    request.velocity = target.velocity;
+    request.acceleration = target.acceleration;
+    request.seed_yaw = current[0];
+    auto solution = kinematics::arm3r_solve_nearest(geometry_, request,
+                                                    Eigen::Vector3d(current.head<3>()), &limits_);
+    if (!solution) return solution.error();
+    return JointState{solution->q, solution->qd, solution->qdd};
+  }
+
+ private:
+  kinematics::Arm3RGeometry geometry_;
+  kinematics::JointLimits3 limits_;
+};
+
+class FiveBarKinematics final : public RobotKinematics {
+ public:
+  explicit FiveBarKinematics(const config::RobotConfig& robot)
+      : geometry_(config::five_bar_geometry(robot)),
+        limits_(config::five_bar_limits(robot)),
+        mode_{robot.proto.five_bar().working_mode_s1(), robot.proto.five_bar().working_mode_s4()},
+        kappa_(robot.proto.five_bar().assembly_mode_kappa()) {}
+
+  [[nodiscard]] Eigen::Index dof() const override { return 2; }
+
+  [[nodiscard]] kinematics::Expected<Eigen::Vector3d> forward(
+      const Eigen::VectorXd& q) const override {
+    auto fk = kinematics::fivebar_forward(geometry_, Eigen::Vector2d(q.head<2>()), kappa_);
+    if (!fk) return fk.error();
+    return Eigen::Vector3d(fk->xy.x(), fk->xy.y(), 0.0);
+  }
+
+  [[nodiscard]] kinematics::Expected<JointState> inverse(const CartesianState& target,
+                                                         const Eigen::VectorXd&) const override {
+    kinematics::FiveBarIkRequest request;
+    request.position = target.position.head<2>();
+    request.velocity = Eigen::Vector2d(target.velocity.head<2>());
+    request.acceleration = Eigen::Vector2d(target.acceleration.head<2>());
+    auto solution = kinematics::fivebar_solve(geometry_, request, mode_, &limits_);
+    if (!solution) return solution.error();
+    return JointState{solution->q, solution->qd, solution->qdd};
+  }
+
+ private:
+  kinematics::FiveBarGeometry geometry_;
+  kinematics::JointLimits2 limits_;
+  kinematics::FiveBarMode mode_;
+  int kappa_;
+};
+
+}  // namespace
+
+std::unique_ptr<RobotKinematics> make_kinematics(const config::RobotConfig& robot) {
+  if (robot.kind == config::RobotKind::five_bar) return std::make_unique<FiveBarKinematics>(robot);
+  return std::make_unique<Arm3RKinematics>(robot);
+}
+
+}  // namespace armstack::model

@@ -1,0 +1,30 @@
+#pragma once
+// main() of every service executable: common options, config, participant,
+// signals, health publishing, one thread per service.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "armstack/runtime/service.hpp"
+
+namespace armstack::runtime {
+
+using ServiceFactory = std::function<std::unique_ptr<Service>(const ServiceContext&)>;
+
+struct ServiceEntry {
+  std::string name;
+  ServiceFactory make;
+};
+
+// Parses --robot, --domain, --dds-config, --joints, --log-level; builds the
+// services and runs them until SIGINT/SIGTERM. Returns the process exit
+// code: 0 after a clean stop, 2 for bad options or config, 1 when a service
+// failed.
+int run_services_main(int argc, char** argv, const std::string& program,
+                      const std::vector<ServiceEntry>& services);
+
+// Creates a named logger writing to stderr ("[time] [name] [level] text").
+std::shared_ptr<spdlog::logger> make_logger(const std::string& name);
+
+}  // namespace armstack::runtime

@@ -1,0 +1,18 @@
+#pragma once
+// The stack's topic names: <robot>/<leaf>, so several robots share a domain.
+#include <string>
+#include <string_view>
+
+namespace armstack::runtime::topics {
+
+inline constexpr std::string_view kGoal = "goal";
+inline constexpr std::string_view kCartesianTrajectory = "cartesian_trajectory";
+inline constexpr std::string_view kJointTrajectory = "joint_trajectory";
+inline constexpr std::string_view kMotorCommand = "motor_command";
+inline constexpr std::string_view kJointState = "joint_state";
+inline constexpr std::string_view kGoalStatus = "goal_status";
+inline constexpr std::string_view kHealth = "health";
+
+std::string name(std::string_view robot, std::string_view leaf);
+
+}  // namespace armstack::runtime::topics

@@ -1,0 +1,93 @@
+#include "armstack/runtime/fixed_rate_loop.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace armstack::runtime {
+
+namespace {
+constexpr int64_t kNsPerS = 1'000'000'000;
+
+int64_t to_ns(const timespec& t) { return t.tv_sec * kNsPerS + t.tv_nsec; }
+
+timespec from_ns(int64_t ns) {
+  timespec t;
+  t.tv_sec = ns / kNsPerS;
+  t.tv_nsec = ns % kNsPerS;
+  return t;
+}
+
+int64_t monotonic_now() {
+  timespec now;
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return to_ns(now);
+}
+}  // namespace
+
+std::string format(const LoopStatistics& s, double nominal_period_us) {
+  char buffer[200];
+  std::snprintf(buffer, sizeof buffer,
+                "period p50 %.1f us, p99 %.1f us, max %.1f us (nominal %.1f us), %llu overruns in "
+                "%llu iterations",
+                s.period_p50_us, s.period_p99_us, s.period_max_us, nominal_period_us,
+                static_cast<unsigned long long>(s.overruns),
+                static_cast<unsigned long long>(s.iterations));
+  return buffer;
+}
+
+FixedRateLoop::FixedRateLoop(double rate_hz) {
+  if (!(rate_hz > 0) || !std::isfinite(rate_hz)) {
+    throw std::invalid_argument("loop rate must be > 0 Hz, got " + std::to_string(rate_hz));
+  }
+  period_ns_ = static_cast<int64_t>(std::llround(1e9 / rate_hz));
+  next_ = from_ns(monotonic_now() + period_ns_);
+}
+
+void FixedRateLoop::wait_next() {
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_, nullptr) == EINTR) {
+  }
+  const int64_t now = monotonic_now();
+  int64_t next = to_ns(next_) + period_ns_;
+  bool overrun = false;
+  if (now >= next) {  // woke after the following tick was already due
+    overrun = true;
+    next += ((now - next) / period_ns_ + 1) * period_ns_;
+  }
+  next_ = from_ns(next);
+  std::lock_guard lock(mutex_);
+  ++iterations_;
+  if (overrun) ++overruns_;
+  if (last_wake_ns_ != 0) {
+    const double period_us = static_cast<double>(now - last_wake_ns_) * 1e-3;
+    const auto bin = static_cast<size_t>(period_us / kBinUs);
+    ++histogram_[bin < kBins ? bin : kBins];
+    ++samples_;
+    if (period_us > max_us_) max_us_ = period_us;
+  }
+  last_wake_ns_ = now;
+}
+
+LoopStatistics FixedRateLoop::statistics() const {
+  std::lock_guard lock(mutex_);
+  LoopStatistics s;
+  s.overruns = overruns_;
+  s.iterations = iterations_;
+  s.period_max_us = max_us_;
+  if (samples_ == 0) return s;
+  const auto percentile = [&](double q) {
+    const auto rank = static_cast<uint64_t>(std::ceil(q * static_cast<double>(samples_)));
+    uint64_t seen = 0;
+    for (size_t i = 0; i <= kBins; ++i) {
+      seen += histogram_[i];
+      if (seen >= rank) return (static_cast<double>(i) + 0.5) * kBinUs;  // bin centre
+    }
+    return max_us_;
+  };
+  s.period_p50_us = percentile(0.50);
+  s.period_p99_us = percentile(0.99);
+  return s;
+}
+
+}  // namespace armstack::runtime

@@ -1,0 +1,112 @@
+#include "armstack/runtime/health.hpp"
+
+#include <unistd.h>
+
+#include <cstring>
+
+#include "armstack/runtime/topics.hpp"
+
+namespace armstack::runtime {
+
+std::string_view to_string(ServiceState state) {
+  switch (state) {
+    case ServiceState::starting: return "starting";
+    case ServiceState::ready: return "ready";
+    case ServiceState::degraded: return "degraded";
+    case ServiceState::stopping: return "stopping";
+  }
+  return "unknown";
+}
+
+bool HealthStatus::set(ServiceState state, std::string detail) {
+  std::lock_guard lock(mutex_);
+  const bool changed = snapshot_.state != state;
+  snapshot_.state = state;
+  snapshot_.detail = std::move(detail);
+  return changed;
+}
+
+void HealthStatus::set_loop(const LoopStatistics& loop) {
+  std::lock_guard lock(mutex_);
+  snapshot_.loop = loop;
+}
+
+HealthStatus::Snapshot HealthStatus::snapshot() const {
+  std::lock_guard lock(mutex_);
+  return snapshot_;
+}
+
+namespace {
+template <size_t N>
+void copy_bounded(char (&dst)[N], const std::string& src) {
+  const size_t n = std::min(src.size(), N - 1);
+  std::memcpy(dst, src.data(), n);
+  dst[n] = '\0';
+}
+
+armstack_ServiceState to_idl(ServiceState s) {
+  switch (s) {
+    case ServiceState::starting: return armstack_SERVICE_STARTING;
+    case ServiceState::ready: return armstack_SERVICE_READY;
+    case ServiceState::degraded: return armstack_SERVICE_DEGRADED;
+    case ServiceState::stopping: return armstack_SERVICE_STOPPING;
+  }
+  return armstack_SERVICE_STARTING;
+}
+
+ServiceState from_idl(armstack_ServiceState s) {
+  switch (s) {
+    case armstack_SERVICE_READY: return ServiceState::ready;
+    case armstack_SERVICE_DEGRADED: return ServiceState::degraded;
+    case armstack_SERVICE_STOPPING: return ServiceState::stopping;
+    default: return ServiceState::starting;
+  }
+}
+}  // namespace
+
+HealthPublisher::HealthPublisher(const dds::Participant& participant, const std::string& robot)
+    : writer_(participant, topics::name(robot, topics::kHealth), dds::profile("health")),
+      instance_(static_cast<uint32_t>(getpid())) {}
+
+void HealthPublisher::publish(const std::string& service, const HealthStatus::Snapshot& s) {
+  armstack_ServiceHealth sample{};
+  copy_bounded(sample.service, service);
+  sample.instance = instance_;
+  sample.state = to_idl(s.state);
+  copy_bounded(sample.detail, s.detail);
+  sample.loop.period_p50_us = s.loop.period_p50_us;
+  sample.loop.period_p99_us = s.loop.period_p99_us;
+  sample.loop.period_max_us = s.loop.period_max_us;
+  sample.loop.overruns = s.loop.overruns;
+  sample.loop.iterations = s.loop.iterations;
+  writer_.write(sample);
+}
+
+HealthMonitor::HealthMonitor(const dds::Participant& participant, const std::string& robot)
+    : reader_(participant, topics::name(robot, topics::kHealth), dds::profile("health")) {}
+
+void HealthMonitor::update() {
+  const auto now = std::chrono::steady_clock::now();
+  reader_.take_each([&](const armstack_ServiceHealth& h, const dds_sample_info_t&) {
+    Entry& e = entries_[{h.service, h.instance}];
+    e.service = h.service;
+    e.instance = h.instance;
+    e.state = from_idl(h.state);
+    e.detail = h.detail;
+    e.loop = {h.loop.period_p50_us, h.loop.period_p99_us, h.loop.period_max_us, h.loop.overruns,
+              h.loop.iterations};
+    e.received = now;
+  });
+}
+
+bool HealthMonitor::ready(const std::string& service, std::chrono::milliseconds max_age) const {
+  const auto now = std::chrono::steady_clock::now();
+  for (const auto& [key, e] : entries_) {
+    if (e.service == service && e.state == ServiceState::ready && now - e.received <= max_age) {
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace armstack::runtime

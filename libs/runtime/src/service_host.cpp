@@ -1,0 +1,138 @@
+#include "armstack/runtime/service_host.hpp"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "armstack/runtime/health.hpp"
+
+namespace armstack::runtime {
+
+std::shared_ptr<spdlog::logger> make_logger(const std::string& name) {
+  if (auto existing = spdlog::get(name)) return existing;
+  auto logger = spdlog::stderr_color_mt(name);
+  logger->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  return logger;
+}
+
+namespace {
+
+uint32_t default_domain() {
+  const char* env = std::getenv("ARMSTACK_DOMAIN");
+  return env == nullptr ? 0u : static_cast<uint32_t>(std::strtoul(env, nullptr, 10));
+}
+
+std::string read_dds_config(const std::string& path) {
+  if (path.empty()) return {};
+  std::ifstream in(path);
+  if (!in) throw config::ConfigError(path + ": cannot open the DDS configuration file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+int run_services_main(int argc, char** argv, const std::string& program,
+                      const std::vector<ServiceEntry>& services) {
+  CLI::App app("armstack " + program + ": runs the " + program +
+               " service until SIGINT or SIGTERM");
+  std::string robot_arg;
+  uint32_t domain = default_domain();
+  std::string dds_config_path;
+  std::vector<uint32_t> joints;
+  std::string log_level = "info";
+  app.add_option("--robot", robot_arg, "robot config (.pbtxt path) or robot name")->required();
+  app.add_option("--domain", domain, "DDS domain id (default: $ARMSTACK_DOMAIN or 0)")
+      ->check(CLI::Range(0u, 232u));
+  app.add_option("--dds-config", dds_config_path,
+                 "Cyclone DDS XML config (default: built-in loopback-only config; "
+                 "CYCLONEDDS_URI overrides both)");
+  app.add_option("--joints", joints, "joint indices this process serves (default: all)")
+      ->delimiter(',');
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  auto log = make_logger(program);
+
+  // Signals are blocked before any other thread exists (DDS makes its own).
+  StopSource stop;
+  SignalStopper signals(stop);
+
+  std::unique_ptr<config::RobotConfig> robot;
+  std::unique_ptr<dds::Participant> participant;
+  std::vector<std::unique_ptr<Service>> instances;
+  try {
+    robot = std::make_unique<config::RobotConfig>(config::load_robot(config::find_robot(robot_arg)));
+    for (uint32_t j : joints) {
+      if (j >= robot->joint_count()) {
+        throw config::ConfigError("--joints: joint " + std::to_string(j) + " does not exist; " +
+                                  robot->name() + " has joints 0.." +
+                                  std::to_string(robot->joint_count() - 1));
+      }
+    }
+    if (joints.empty()) {
+      for (uint32_t j = 0; j < robot->joint_count(); ++j) joints.push_back(j);
+    }
+    const dds::DomainOptions domain_options{domain, read_dds_config(dds_config_path)};
+    participant = std::make_unique<dds::Participant>(domain_options);
+    std::string joint_list;
+    for (uint32_t j : joints) joint_list += (joint_list.empty() ? "" : ",") + std::to_string(j);
+    log->info("starting: robot {} ({}), domain {}, DDS config: {}, joints {}", robot->name(),
+              robot->path.string(), domain, dds::describe_domain_config(domain_options), joint_list);
+    for (const auto& entry : services) {
+      ServiceContext context{*participant, *robot,
+                             services.size() == 1 ? log : make_logger(entry.name), joints};
+      instances.push_back(entry.make(context));
+    }
+  } catch (const config::ConfigError& e) {
+    log->error("bad configuration:\n{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    log->error("cannot start: {}", e.what());
+    return 1;
+  }
+
+  std::atomic<bool> failed{false};
+  std::vector<std::thread> threads;
+  for (auto& service : instances) {
+    threads.emplace_back([&, s = service.get()] {
+      try {
+        s->run(stop);
+      } catch (const std::exception& e) {
+        log->error("{} failed: {}", s->name(), e.what());
+        failed.store(true);
+        stop.request_stop();
+      }
+    });
+  }
+
+  // Health of every hosted service at 10 Hz until stopped.
+  HealthPublisher health(*participant, robot->name());
+  while (!stop.wait_for(std::chrono::milliseconds(100))) {
+    for (auto& service : instances) {
+      health.publish(std::string(service->name()), service->health().snapshot());
+    }
+  }
+  for (auto& service : instances) {
+    HealthStatus::Snapshot last = service->health().snapshot();
+    last.state = ServiceState::stopping;
+    health.publish(std::string(service->name()), last);
+  }
+  for (auto& t : threads) t.join();
+  if (signals.received() != 0) log->info("stopped by signal {}", signals.received());
+  return failed.load() ? 1 : 0;
+}
+
+}  // namespace armstack::runtime

@@ -1,0 +1,3 @@
+armstack_add_library(NAME service_common
+  SOURCES src/goal_status.cpp src/joint_state_cache.cpp
+  DEPS armstack::runtime armstack::model)

@@ -1,0 +1,29 @@
+#pragma once
+// Publishing goal status from any stage, and naming goal states and reasons.
+#include <string>
+#include <string_view>
+
+#include "armstack/dds/topic.hpp"
+#include "armstack/kinematics/expected.hpp"
+
+namespace armstack::services {
+
+std::string_view to_string(armstack_GoalState state);
+std::string_view to_string(armstack_ReasonCode reason);
+bool is_terminal(armstack_GoalState state);
+armstack_ReasonCode reason_for(kinematics::ErrorCode code);
+
+class GoalStatusWriter {
+ public:
+  GoalStatusWriter(const dds::Participant& participant, const std::string& robot,
+                   std::string stage);
+  void publish(uint64_t goal_id, armstack_GoalState state, armstack_ReasonCode reason,
+               const std::string& text, double progress = 0.0);
+  [[nodiscard]] dds::Writer<armstack_GoalStatus>& writer() { return writer_; }
+
+ private:
+  dds::Writer<armstack_GoalStatus> writer_;
+  std::string stage_;
+};
+
+}  // namespace armstack::services

@@ -1,0 +1,43 @@
+#include "armstack/services/joint_state_cache.hpp"
+
+#include "armstack/runtime/topics.hpp"
+
+namespace armstack::services {
+
+JointStateCache::JointStateCache(const dds::Participant& participant, const std::string& robot,
+                                 size_t joint_count)
+    : reader_(participant, runtime::topics::name(robot, runtime::topics::kJointState),
+              dds::profile("state")),
+      positions_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
+      velocities_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
+      received_(joint_count) {}
+
+size_t JointStateCache::update() {
+  const auto now = std::chrono::steady_clock::now();
+  return reader_.take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
+    if (s.joint >= received_.size()) return;  // another robot's joint count: ignore
+    positions_[s.joint] = s.position_rad;
+    velocities_[s.joint] = s.velocity;
+    received_[s.joint] = now;
+  });
+}
+
+bool JointStateCache::fresh(std::chrono::nanoseconds max_age,
+                            const std::vector<uint32_t>& joints) const {
+  const auto now = std::chrono::steady_clock::now();
+  const auto is_fresh = [&](size_t j) {
+    return received_[j].time_since_epoch().count() != 0 && now - received_[j] <= max_age;
+  };
+  if (joints.empty()) {
+    for (size_t j = 0; j < received_.size(); ++j) {
+      if (!is_fresh(j)) return false;
+    }
+    return true;
+  }
+  for (uint32_t j : joints) {
+    if (j >= received_.size() || !is_fresh(j)) return false;
+  }
+  return true;
+}
+
+}  // namespace armstack::services

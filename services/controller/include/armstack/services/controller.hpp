@@ -1,0 +1,53 @@
+#pragma once
+// Tracks the joint trajectory at a fixed rate: one PID + feed-forward loop
+// per joint (independent joint control), motor commands out, goal status
+// (executing / succeeded / aborted / preempted) from here.
+#include <chrono>
+#include <memory>
+#include <optional>
+
+#include "armstack/control/joint_controller.hpp"
+#include "armstack/runtime/health.hpp"
+#include "armstack/runtime/service.hpp"
+#include "armstack/services/goal_status.hpp"
+#include "armstack/services/joint_state_cache.hpp"
+#include "armstack/trajectory/sampled.hpp"
+
+namespace armstack::services {
+
+class Controller final : public runtime::Service {
+ public:
+  explicit Controller(const runtime::ServiceContext& context);
+  [[nodiscard]] std::string_view name() const override { return "controller"; }
+  void run(const runtime::StopSource& stop) override;
+
+ private:
+  struct ActiveGoal {
+    uint64_t id = 0;
+    trajectory::SampledTrajectory trajectory;
+    std::chrono::steady_clock::time_point start;
+    std::optional<std::chrono::steady_clock::time_point> settled_since;
+    double last_progress_report = 0;  // EXECUTING at 0 % is sent on receipt
+  };
+
+  void update_health();
+  void take_trajectories(std::chrono::steady_clock::time_point now);
+  void step(std::chrono::steady_clock::time_point now, double dt);
+  void check_goal(std::chrono::steady_clock::time_point now);
+  void finish(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
+
+  const config::RobotConfig& robot_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::vector<uint32_t> joints_;
+  dds::Reader<armstack_JointTrajectory> trajectories_;
+  dds::Writer<armstack_MotorCommand> commands_;
+  GoalStatusWriter status_;
+  JointStateCache joint_states_;
+  std::vector<control::JointController> loops_;  // one per entry of joints_
+  bool holding_started_ = false;
+  Eigen::VectorXd hold_;                         // joint positions held without a goal
+  std::optional<ActiveGoal> goal_;
+  trajectory::JointSample reference_;
+};
+
+}  // namespace armstack::services

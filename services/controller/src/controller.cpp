@@ -1,0 +1,209 @@
+#include "armstack/services/controller.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <cmath>
+
+#include "armstack/runtime/fixed_rate_loop.hpp"
+#include "armstack/runtime/topics.hpp"
+
+namespace armstack::services {
+
+namespace topics = runtime::topics;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+}  // namespace
+
+Controller::Controller(const runtime::ServiceContext& context)
+    : robot_(context.robot),
+      log_(context.log),
+      joints_(context.joints),
+      trajectories_(context.participant, topics::name(robot_.name(), topics::kJointTrajectory),
+                    dds::profile("trajectory")),
+      commands_(context.participant, topics::name(robot_.name(), topics::kMotorCommand),
+                dds::profile("control")),
+      status_(context.participant, robot_.name(), "controller"),
+      joint_states_(context.participant, robot_.name(), robot_.joint_count()),
+      hold_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()))) {
+  for (uint32_t j : joints_) {
+    const auto& joint = robot_.proto.joints(static_cast<int>(j));
+    loops_.emplace_back(config::pid_gains(joint), config::feedforward_model(joint));
+    log_->info("joint {} ({}): kp {} ki {} kd {}, torque limit {} N m, gear ratio {}", j,
+               joint.name(), joint.gains().kp(), joint.gains().ki(), joint.gains().kd(),
+               joint.drive().torque_limit_nm(), joint.drive().gear_ratio());
+  }
+  log_->info("controller for {} at {} Hz", robot_.name(), robot_.proto.control_rate_hz());
+}
+
+void Controller::update_health() {
+  std::string why;
+  if (!joint_states_.fresh(200ms, joints_)) {
+    why = "waiting for joint states (motor drivers running?)";
+  } else if (commands_.matched() == 0) {
+    why = "waiting for a motor driver to subscribe to " + commands_.topic_name();
+  }
+  if (health_.set(why.empty() ? runtime::ServiceState::ready : runtime::ServiceState::starting,
+                  why)) {
+    if (why.empty()) {
+      log_->info("ready");
+    } else {
+      log_->info("not ready: {}", why);
+    }
+  }
+}
+
+void Controller::finish(armstack_GoalState state, armstack_ReasonCode reason,
+                        const std::string& text) {
+  if (!goal_) return;
+  status_.publish(goal_->id, state, reason, text, state == armstack_GOAL_SUCCEEDED ? 1.0 : 0.0);
+  if (state == armstack_GOAL_SUCCEEDED) {
+    log_->info("goal {} {}: {}", goal_->id, to_string(state), text);
+  } else {
+    log_->warn("goal {} {}: {}", goal_->id, to_string(state), text);
+  }
+  // Keep holding the last reference position.
+  goal_->trajectory.evaluate(seconds(Clock::now() - goal_->start), reference_);
+  for (size_t k = 0; k < joints_.size(); ++k) {
+    hold_[joints_[k]] = reference_.position[joints_[k]];
+  }
+  goal_.reset();
+}
+
+void Controller::take_trajectories(Clock::time_point now) {
+  trajectories_.take_each([&](const armstack_JointTrajectory& t, const dds_sample_info_t&) {
+    const uint32_t points = t.time_from_start_s._length;
+    const uint32_t dof = t.joint_count;
+    if (dof != robot_.joint_count() || t.positions._length != points * dof ||
+        t.velocities._length != points * dof || t.accelerations._length != points * dof) {
+      log_->warn("goal {}: malformed joint trajectory ({} points, {} joints), ignored", t.goal_id,
+                 points, dof);
+      status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
+                      "malformed joint trajectory");
+      return;
+    }
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    const auto rows = static_cast<Eigen::Index>(points);
+    const auto cols = static_cast<Eigen::Index>(dof);
+    try {
+      trajectory::SampledTrajectory trajectory(
+          std::vector<double>(t.time_from_start_s._buffer, t.time_from_start_s._buffer + points),
+          Eigen::Map<const RowMajor>(t.positions._buffer, rows, cols),
+          Eigen::Map<const RowMajor>(t.velocities._buffer, rows, cols),
+          Eigen::Map<const RowMajor>(t.accelerations._buffer, rows, cols));
+      if (goal_) {
+        finish(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
+               fmt::format("replaced by goal {}", t.goal_id));
+      }
+      goal_ = ActiveGoal{t.goal_id, std::move(trajectory), now, std::nullopt, 0.0};
+      status_.publish(t.goal_id, armstack_GOAL_EXECUTING, armstack_REASON_NONE,
+                      fmt::format("tracking {} points over {:.3f} s", points,
+                                  goal_->trajectory.duration()));
+      log_->info("goal {}: executing {} points over {:.3f} s", t.goal_id, points,
+                 goal_->trajectory.duration());
+    } catch (const std::invalid_argument& e) {
+      status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
+                      std::string("bad joint trajectory: ") + e.what());
+    }
+  });
+}
+
+void Controller::check_goal(Clock::time_point now) {
+  const auto& tol = robot_.proto.tolerances();
+  const double t = seconds(now - goal_->start);
+  const double duration = goal_->trajectory.duration();
+  const double progress = std::min(1.0, t / duration);
+  if (progress - goal_->last_progress_report >= 0.1 && progress < 1.0) {
+    goal_->last_progress_report = progress;
+    status_.publish(goal_->id, armstack_GOAL_EXECUTING, armstack_REASON_NONE, "tracking",
+                    progress);
+  }
+  if (t < duration) return;
+  const Eigen::VectorXd target = goal_->trajectory.final_position();
+  double worst_error = 0, worst_velocity = 0;
+  for (uint32_t j : joints_) {
+    worst_error = std::max(worst_error, std::abs(target[j] - joint_states_.positions()[j]));
+    worst_velocity = std::max(worst_velocity, std::abs(joint_states_.velocities()[j]));
+  }
+  const bool settled =
+      worst_error <= tol.joint_position_rad() && worst_velocity <= tol.settle_velocity();
+  if (!settled) {
+    goal_->settled_since.reset();
+  } else if (!goal_->settled_since) {
+    goal_->settled_since = now;
+  } else if (seconds(now - *goal_->settled_since) >= tol.settle_time_s()) {
+    return finish(armstack_GOAL_SUCCEEDED, armstack_REASON_NONE,
+                  fmt::format("settled after {:.3f} s, largest joint error {:.2e} rad", t,
+                              worst_error));
+  }
+  if (t > duration + tol.timeout_margin_s()) {
+    finish(armstack_GOAL_ABORTED, armstack_REASON_TIMEOUT,
+           fmt::format("not settled {:.1f} s after the end of the move: largest joint error "
+                       "{:.2e} rad, speed {:.2e} rad/s",
+                       tol.timeout_margin_s(), worst_error, worst_velocity));
+  }
+}
+
+void Controller::step(Clock::time_point now, double dt) {
+  const auto dof = static_cast<Eigen::Index>(robot_.joint_count());
+  if (goal_) {
+    goal_->trajectory.evaluate(seconds(now - goal_->start), reference_);
+  } else {
+    reference_.position = hold_;
+    reference_.velocity = Eigen::VectorXd::Zero(dof);
+    reference_.acceleration = Eigen::VectorXd::Zero(dof);
+  }
+  for (size_t k = 0; k < joints_.size(); ++k) {
+    const uint32_t j = joints_[k];
+    const control::JointReference ref{reference_.position[j], reference_.velocity[j],
+                                      reference_.acceleration[j]};
+    const control::ControlOutput out = loops_[k].update(ref, joint_states_.positions()[j], dt);
+    armstack_MotorCommand command{};
+    command.joint = j;
+    command.goal_id = goal_ ? goal_->id : 0;
+    command.torque_nm = out.command_nm;
+    command.reference_rad = ref.position;
+    command.reference_velocity = ref.velocity;
+    command.feedforward_nm = out.feedforward_nm;
+    command.brake = false;
+    commands_.write(command);
+  }
+}
+
+void Controller::run(const runtime::StopSource& stop) {
+  runtime::FixedRateLoop loop(robot_.proto.control_rate_hz());
+  const double dt = loop.period_s();
+  uint64_t ticks = 0;
+  while (!stop.stop_requested()) {
+    loop.wait_next();
+    const auto now = Clock::now();
+    joint_states_.update();
+    if (ticks++ % 50 == 0) {
+      update_health();
+      health_.set_loop(loop.statistics());
+    }
+    if (!joint_states_.fresh(200ms, joints_)) {
+      // No feedback: command nothing, so the drivers' watchdogs brake.
+      if (goal_) {
+        finish(armstack_GOAL_ABORTED, armstack_REASON_NOT_READY, "joint states stopped arriving");
+      }
+      holding_started_ = false;
+      continue;
+    }
+    if (!holding_started_) {  // first feedback: hold where the arm is, bumplessly
+      for (size_t k = 0; k < joints_.size(); ++k) {
+        hold_[joints_[k]] = joint_states_.positions()[joints_[k]];
+        loops_[k].reset(joint_states_.positions()[joints_[k]]);
+      }
+      holding_started_ = true;
+    }
+    take_trajectories(now);
+    step(now, dt);
+    if (goal_) check_goal(now);
+  }
+  log_->info("loop statistics: {}", runtime::format(loop.statistics(), dt * 1e6));
+}
+
+}  // namespace armstack::services

@@ -1,0 +1,112 @@
+#include "armstack/services/ik_service.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include "armstack/runtime/topics.hpp"
+
+namespace armstack::services {
+
+namespace topics = runtime::topics;
+using namespace std::chrono_literals;
+
+IkService::IkService(const runtime::ServiceContext& context)
+    : robot_(context.robot),
+      log_(context.log),
+      kinematics_(model::make_kinematics(context.robot)),
+      participant_(context.participant),
+      cartesian_(context.participant, topics::name(robot_.name(), topics::kCartesianTrajectory),
+                 dds::profile("trajectory")),
+      joint_(context.participant, topics::name(robot_.name(), topics::kJointTrajectory),
+             dds::profile("trajectory")),
+      status_(context.participant, robot_.name(), "ik"),
+      joint_states_(context.participant, robot_.name(), robot_.joint_count()),
+      downstream_(context.participant, robot_.name()) {
+  log_->info("ik for {} ({} joints): nearest-branch closed-form solutions with rates",
+             robot_.name(), robot_.joint_count());
+}
+
+void IkService::update_health() {
+  joint_states_.update();
+  downstream_.update();
+  std::string why;
+  if (!joint_states_.fresh(500ms)) {
+    why = "waiting for joint states of all joints";
+  } else if (joint_.matched() == 0) {
+    why = "waiting for a controller to subscribe to " + joint_.topic_name();
+  } else if (!downstream_.ready("controller")) {
+    why = "waiting for the controller to report ready";
+  }
+  if (health_.set(why.empty() ? runtime::ServiceState::ready : runtime::ServiceState::starting,
+                  why)) {
+    if (why.empty()) {
+      log_->info("ready");
+    } else {
+      log_->info("not ready: {}", why);
+    }
+  }
+}
+
+void IkService::run(const runtime::StopSource& stop) {
+  dds::WaitSet waitset(participant_);
+  waitset.attach(cartesian_.condition(), 1);
+  while (!stop.stop_requested()) {
+    waitset.wait(50ms);
+    update_health();
+    cartesian_.take_each(
+        [&](const armstack_CartesianTrajectory& t, const dds_sample_info_t&) { convert(t); });
+  }
+}
+
+void IkService::convert(const armstack_CartesianTrajectory& trajectory) {
+  const uint32_t n = trajectory.points._length;
+  const auto dof = static_cast<size_t>(kinematics_->dof());
+  if (n == 0) {
+    status_.publish(trajectory.goal_id, armstack_GOAL_REJECTED, armstack_REASON_INVALID_GOAL,
+                    "empty Cartesian trajectory");
+    return;
+  }
+  std::vector<double> times(n), positions(n * dof), velocities(n * dof), accelerations(n * dof);
+  joint_states_.update();
+  Eigen::VectorXd q = joint_states_.positions();
+  for (uint32_t i = 0; i < n; ++i) {
+    const armstack_CartesianPoint& p = trajectory.points._buffer[i];
+    model::CartesianState state;
+    state.position = {p.position.x, p.position.y, p.position.z};
+    state.velocity = {p.velocity.x, p.velocity.y, p.velocity.z};
+    state.acceleration = {p.acceleration.x, p.acceleration.y, p.acceleration.z};
+    const auto solution = kinematics_->inverse(state, q);
+    if (!solution) {
+      const std::string text =
+          fmt::format("point {} at t = {:.3f} s: {}", i, p.time_from_start_s, solution.error().message);
+      log_->warn("goal {} rejected: {}", trajectory.goal_id, text);
+      status_.publish(trajectory.goal_id, armstack_GOAL_REJECTED, reason_for(solution.error().code),
+                      text);
+      return;
+    }
+    q = solution->position;
+    times[i] = p.time_from_start_s;
+    for (size_t j = 0; j < dof; ++j) {
+      const auto jj = static_cast<Eigen::Index>(j);
+      positions[i * dof + j] = solution->position[jj];
+      velocities[i * dof + j] = solution->velocity[jj];
+      accelerations[i * dof + j] = solution->acceleration[jj];
+    }
+  }
+  const auto borrow = [](dds_sequence_double& seq, std::vector<double>& v) {
+    seq._buffer = v.data();
+    seq._length = seq._maximum = static_cast<uint32_t>(v.size());
+    seq._release = false;
+  };
+  armstack_JointTrajectory out{};
+  out.goal_id = trajectory.goal_id;
+  out.goal_stamp = trajectory.goal_stamp;
+  out.joint_count = static_cast<uint32_t>(dof);
+  borrow(out.time_from_start_s, times);
+  borrow(out.positions, positions);
+  borrow(out.velocities, velocities);
+  borrow(out.accelerations, accelerations);
+  joint_.write(out);
+  log_->info("goal {}: {} joint points published", trajectory.goal_id, n);
+}
+
+}  // namespace armstack::services

@@ -1,0 +1,123 @@
+// The four services as separate processes on a private domain; goals
+// injected with the armstack CLI, checked against the joint states the
+// drivers publish (forward kinematics computed here, independently).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "armstack/config/robot.hpp"
+#include "armstack/model/robot_kinematics.hpp"
+#include "armstack/runtime/health.hpp"
+#include "armstack/runtime/topics.hpp"
+#include "armstack/services/joint_state_cache.hpp"
+#include "armstack/testing/process.hpp"
+#include "armstack/testing/test_domain.hpp"
+
+namespace armstack {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::Process;
+
+class GoalPipeline : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    robot_ = config::load_robot(config_path_);
+    env_ = {{"ARMSTACK_DOMAIN", std::to_string(domain_.id())}};
+    const std::string logs = std::string(ARMSTACK_TEST_LOCK_DIR) + "/../test-logs/" +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    for (const char* service : {"armstack_motor_driver", "armstack_controller", "armstack_ik",
+                                "armstack_planner"}) {
+      processes_.emplace_back(
+          std::vector<std::string>{testing::bin(service), "--robot", config_path_, "--domain",
+                                   std::to_string(domain_.id())},
+          env_, logs + "/" + service + ".log");
+    }
+    participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain_.id(), {}});
+    states_ = std::make_unique<services::JointStateCache>(*participant_, robot_.name(),
+                                                          robot_.joint_count());
+    // Event: the planner reports ready only once the whole chain is connected.
+    runtime::HealthMonitor health(*participant_, robot_.name());
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (!health.ready("planner")) {
+      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "services not ready:\n" << logs_text();
+      health.reader().wait_for_writers(1, 100ms);
+      std::this_thread::sleep_for(5ms);
+      health.update();
+    }
+  }
+
+  void TearDown() override {
+    // Stop in reverse order by PID; every service must exit cleanly (code 0).
+    for (auto it = processes_.rbegin(); it != processes_.rend(); ++it) {
+      EXPECT_EQ(it->stop(), 0) << it->name() << " did not stop cleanly:\n" << it->output();
+    }
+  }
+
+  std::string logs_text() const {
+    std::string text;
+    for (const auto& p : processes_) text += "---- " + p.name() + "\n" + p.output();
+    return text;
+  }
+
+  testing::CommandResult goal(double x, double y, double z, double duration) {
+    return testing::run_command(
+        {testing::bin("armstack"), "goal", "--robot", config_path_, "--domain",
+         std::to_string(domain_.id()), "--xyz", std::to_string(x), std::to_string(y),
+         std::to_string(z), "--duration", std::to_string(duration), "--wait", "--json"},
+        env_, 60s);
+  }
+
+  // Latest joint positions after `samples` more state updates of every joint.
+  Eigen::VectorXd positions_after(int samples) {
+    for (int taken = 0; taken < samples;) {
+      states_->reader().wait_for_writers(1, 1s);
+      const size_t n = states_->update();
+      taken += static_cast<int>(n);
+      if (n == 0) std::this_thread::yield();
+    }
+    return states_->positions();
+  }
+
+  testing::TestDomain domain_;
+  std::string config_path_ = testing::source_path("deploy/robots/arm3r.pbtxt");
+  config::RobotConfig robot_;
+  std::map<std::string, std::string> env_;
+  std::vector<Process> processes_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<services::JointStateCache> states_;
+};
+
+TEST_F(GoalPipeline, ReachesGoalWithinOneMillimetreAndSucceedsInTime) {
+  const Eigen::Vector3d target(0.35, 0.25, 0.55);
+  const double duration = 1.5;
+  const auto result = goal(target.x(), target.y(), target.z(), duration);
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err << logs_text();
+  const auto json = nlohmann::json::parse(result.out);
+  EXPECT_EQ(json["state"], "succeeded");
+  EXPECT_LE(json["elapsed_s"].get<double>(), duration + 2.0);
+  // Independent check: FK of the joint states the drivers publish.
+  const auto kinematics = model::make_kinematics(robot_);
+  const auto reached = kinematics->forward(positions_after(30));
+  ASSERT_TRUE(reached.has_value());
+  EXPECT_LT((*reached - target).norm(), 1e-3) << "reached " << reached->transpose();
+  EXPECT_LT(json["error_mm"].get<double>(), 1.0);
+}
+
+TEST_F(GoalPipeline, UnreachableGoalIsRejectedWithAReasonAndNothingMoves) {
+  const Eigen::VectorXd before = positions_after(3);
+  const auto result = goal(2.0, 0.0, 0.4, 1.0);  // 2 m away; the arm reaches 0.65 m
+  EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
+  const auto json = nlohmann::json::parse(result.out);
+  EXPECT_EQ(json["state"], "rejected");
+  EXPECT_EQ(json["reason"], "unreachable");
+  EXPECT_EQ(json["stage"], "planner");
+  EXPECT_FALSE(json["text"].get<std::string>().empty());
+  // 300 more state samples (100 per joint at 1 kHz): the arm stays put.
+  const Eigen::VectorXd after = positions_after(300);
+  EXPECT_LT((after - before).cwiseAbs().maxCoeff(), 1e-9) << after.transpose();
+}
+
+}  // namespace
+}  // namespace armstack

@@ -1,0 +1,129 @@
+#include <gtest/gtest.h>
+
+#include <thread>
+#include <vector>
+
+#include "armstack/dds/topic.hpp"
+#include "armstack/testing/test_domain.hpp"
+
+namespace armstack::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(DdsError, TypedKindAndMessage) {
+  try {
+    check(DDS_RETCODE_BAD_PARAMETER, "create something");
+    FAIL() << "no throw";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::bad_parameter);
+    EXPECT_EQ(e.code(), DDS_RETCODE_BAD_PARAMETER);
+    EXPECT_NE(std::string(e.what()).find("create something"), std::string::npos);
+  }
+  EXPECT_EQ(check(42, "positive handles pass"), 42);
+  EXPECT_EQ(error_kind(DDS_RETCODE_TIMEOUT), ErrorKind::timeout);
+  EXPECT_EQ(error_kind(-12345), ErrorKind::unknown);
+}
+
+TEST(DdsConfig, DefaultIsLoopbackOnlyWithoutMulticast) {
+  const std::string xml = default_domain_config();
+  EXPECT_NE(xml.find(R"(<NetworkInterface address="127.0.0.1"/>)"), std::string::npos);
+  EXPECT_NE(xml.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
+  EXPECT_NE(xml.find("<ParticipantIndex>auto</ParticipantIndex>"), std::string::npos);
+  EXPECT_NE(xml.find("<MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>"), std::string::npos);
+}
+
+TEST(DdsQos, ProfilesByNameAndUnknownNames) {
+  EXPECT_EQ(profile("status").durability, Durability::transient_local);
+  EXPECT_EQ(profile("control").history_depth, 1);
+  EXPECT_EQ(profile("health").reliability, Reliability::best_effort);
+  EXPECT_THROW(profile("no_such_profile"), std::invalid_argument);
+}
+
+TEST(DdsTopic, RejectsNamesCycloneCannotUse) {
+  EXPECT_NO_THROW(validate_topic_name("arm3r/goal"));
+  EXPECT_THROW(validate_topic_name("arm-3r/goal"), std::invalid_argument);
+  EXPECT_THROW(validate_topic_name("3r/goal"), std::invalid_argument);
+  EXPECT_THROW(validate_topic_name(""), std::invalid_argument);
+}
+
+TEST(DdsPubSub, RoundTripWithSequencesBetweenTwoParticipants) {
+  testing::TestDomain domain;
+  Participant a(DomainOptions{domain.id(), {}});
+  Participant b(DomainOptions{domain.id(), {}});
+  Writer<armstack_JointTrajectory> writer(a, "test/joint_trajectory", profile("trajectory"));
+  Reader<armstack_JointTrajectory> reader(b, "test/joint_trajectory", profile("trajectory"));
+  ASSERT_TRUE(writer.wait_for_readers(1, 10s));
+  ASSERT_TRUE(reader.wait_for_writers(1, 10s));
+
+  std::vector<double> times{0.0, 0.5, 1.0}, values{1, 2, 3, 4, 5, 6};
+  auto borrow = [](dds_sequence_double& s, std::vector<double>& v) {
+    s._buffer = v.data();
+    s._length = s._maximum = static_cast<uint32_t>(v.size());
+    s._release = false;
+  };
+  armstack_JointTrajectory sample{};
+  sample.goal_id = 77;
+  sample.joint_count = 2;
+  borrow(sample.time_from_start_s, times);
+  borrow(sample.positions, values);
+  borrow(sample.velocities, values);
+  borrow(sample.accelerations, values);
+  writer.write(sample);
+  writer.write(sample);
+  EXPECT_EQ(sample.stamp.seq, 2u);  // the writer numbers its samples
+
+  WaitSet waitset(b);
+  waitset.attach(reader.condition(), 7);
+  std::vector<uint64_t> seqs;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (seqs.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    const auto triggered = waitset.wait(1s);
+    if (!triggered.empty()) {
+      EXPECT_EQ(triggered.front(), 7);
+    }
+    reader.take_each([&](const armstack_JointTrajectory& t, const dds_sample_info_t& info) {
+      EXPECT_EQ(t.goal_id, 77u);
+      ASSERT_EQ(t.positions._length, 6u);
+      EXPECT_EQ(t.positions._buffer[5], 6.0);
+      EXPECT_EQ(t.time_from_start_s._buffer[1], 0.5);
+      EXPECT_EQ(info.source_timestamp, t.stamp.source_time_ns);
+      seqs.push_back(t.stamp.seq);
+    });
+  }
+  EXPECT_EQ(seqs, (std::vector<uint64_t>{1, 2}));
+}
+
+TEST(DdsPubSub, WaitForReadersTimesOutWhenNobodyListens) {
+  testing::TestDomain domain;
+  Participant p(DomainOptions{domain.id(), {}});
+  Writer<armstack_GoalPose> writer(p, "test/lonely_goal", profile("command"));
+  EXPECT_FALSE(writer.wait_for_readers(1, 50ms));
+  EXPECT_EQ(writer.matched(), 0u);
+}
+
+TEST(DdsPubSub, GuardConditionWakesAWaitSet) {
+  testing::TestDomain domain;
+  Participant p(DomainOptions{domain.id(), {}});
+  GuardCondition guard(p);
+  WaitSet waitset(p);
+  waitset.attach(guard.handle(), 3);
+  std::thread t([&] { guard.trigger(); });
+  const auto triggered = waitset.wait(10s);
+  t.join();
+  ASSERT_EQ(triggered.size(), 1u);
+  EXPECT_EQ(triggered[0], 3);
+}
+
+TEST(DdsParticipant, BadConfigIsATypedErrorNamingTheConfig) {
+  testing::TestDomain domain;
+  try {
+    Participant p(DomainOptions{domain.id(), "<CycloneDDS><Domain><General><NoSuchThing/></General></Domain></CycloneDDS>"});
+    FAIL() << "bad config accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("deployment config"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace armstack::dds

@@ -1,0 +1,22 @@
+#pragma once
+// Subcommands of the armstack command line. Each registers its options on
+// the app and returns the function that runs it (returning the exit code).
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace armstack::cli {
+
+using Run = std::function<int()>;
+
+// Exit codes shared by every subcommand (documented in the README).
+enum ExitCode : int {
+  kOk = 0,
+  kFailure = 1,      // bad input, config or runtime error
+  kRejected = 2,     // goal rejected
+  kAborted = 3,      // goal aborted or preempted
+  kTimeout = 4,      // nothing ready, or no answer in time
+};
+
+Run add_goal_command(CLI::App& app);
+
+}  // namespace armstack::cli

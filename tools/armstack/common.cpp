@@ -1,0 +1,46 @@
+#include "common.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace armstack::cli {
+
+void add_bus_options(CLI::App& command, BusOptions& options) {
+  if (const char* env = std::getenv("ARMSTACK_DOMAIN")) {
+    options.domain = static_cast<uint32_t>(std::strtoul(env, nullptr, 10));
+  }
+  command.add_option("--robot", options.robot, "robot name or config (.pbtxt)")->required();
+  command.add_option("--domain", options.domain, "DDS domain id (default: $ARMSTACK_DOMAIN or 0)")
+      ->check(CLI::Range(0u, 232u));
+  command.add_option("--dds-config", options.dds_config,
+                     "Cyclone DDS XML config (default: built-in loopback config)")
+      ->check(CLI::ExistingFile);
+}
+
+std::optional<config::RobotConfig> find_robot_config(const std::string& robot) {
+  const bool is_path = robot.find('/') != std::string::npos || robot.ends_with(".pbtxt");
+  try {
+    return config::load_robot(config::find_robot(robot));
+  } catch (const config::ConfigError&) {
+    if (is_path) throw;  // a named file must load; a bare name may have no config
+    return std::nullopt;
+  }
+}
+
+std::string robot_name(const BusOptions& options, const std::optional<config::RobotConfig>& cfg) {
+  return cfg ? cfg->name() : options.robot;
+}
+
+std::unique_ptr<dds::Participant> make_participant(const BusOptions& options) {
+  std::string xml;
+  if (!options.dds_config.empty()) {
+    std::ifstream in(options.dds_config);
+    std::ostringstream text;
+    text << in.rdbuf();
+    xml = text.str();
+  }
+  return std::make_unique<dds::Participant>(dds::DomainOptions{options.domain, xml});
+}
+
+}  // namespace armstack::cli

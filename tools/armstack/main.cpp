@@ -1,0 +1,36 @@
+// armstack: the command line of the stack.
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <map>
+
+#include "armstack/config/error.hpp"
+#include "armstack/dds/error.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app("armstack: drive robot arms over DDS");
+  app.require_subcommand(1);
+  std::map<CLI::App*, armstack::cli::Run> runs;
+  auto add = [&](const char* name, const char* description, auto factory) {
+    CLI::App* sub = app.add_subcommand(name, description);
+    runs[sub] = factory(*sub);
+  };
+  add("goal", "send a goal pose and optionally follow it to the end", armstack::cli::add_goal_command);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (auto& [sub, run] : runs) {
+      if (sub->parsed()) return run();
+    }
+  } catch (const armstack::config::ConfigError& e) {
+    std::cerr << "armstack: bad configuration:\n" << e.what() << "\n";
+  } catch (const armstack::dds::Error& e) {
+    std::cerr << "armstack: DDS error: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "armstack: " << e.what() << "\n";
+  }
+  return armstack::cli::kFailure;
+}
