@@ -18,5 +18,7 @@ enum ExitCode : int {
 };
 
 Run add_goal_command(CLI::App& app);
+Run add_ik_command(CLI::App& app);
+Run add_fk_command(CLI::App& app);
 
 }  // namespace armstack::cli

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
     runs[sub] = factory(*sub);
   };
   add("goal", "send a goal pose and optionally follow it to the end", armstack::cli::add_goal_command);
+  add("ik", "inverse kinematics: every solution of a target", armstack::cli::add_ik_command);
+  add("fk", "forward kinematics of a joint configuration", armstack::cli::add_fk_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -25,6 +27,8 @@ int main(int argc, char** argv) {
     for (auto& [sub, run] : runs) {
       if (sub->parsed()) return run();
     }
+  } catch (const CLI::ValidationError& e) {
+    std::cerr << "armstack: " << e.what() << "\n";
   } catch (const armstack::config::ConfigError& e) {
     std::cerr << "armstack: bad configuration:\n" << e.what() << "\n";
   } catch (const armstack::dds::Error& e) {

@@ -31,6 +31,10 @@ class Arm3RKinematics final : public RobotKinematics {
     return JointState{solution->q, solution->qd, solution->qdd};
   }
 
+  [[nodiscard]] kinematics::Expected<IkAnswer> solve_all(const IkQuery& query) const override {
+    return model::solve_all(geometry_, &limits_, query);
+  }
+
  private:
   kinematics::Arm3RGeometry geometry_;
   kinematics::JointLimits3 limits_;
@@ -62,6 +66,10 @@ class FiveBarKinematics final : public RobotKinematics {
     auto solution = kinematics::fivebar_solve(geometry_, request, mode_, &limits_);
     if (!solution) return solution.error();
     return JointState{solution->q, solution->qd, solution->qdd};
+  }
+
+  [[nodiscard]] kinematics::Expected<IkAnswer> solve_all(const IkQuery& query) const override {
+    return model::solve_all(geometry_, &limits_, query);
   }
 
  private:

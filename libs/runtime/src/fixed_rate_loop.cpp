@@ -1,5 +1,6 @@
 #include "armstack/runtime/fixed_rate_loop.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -81,7 +82,8 @@ LoopStatistics FixedRateLoop::statistics() const {
     uint64_t seen = 0;
     for (size_t i = 0; i <= kBins; ++i) {
       seen += histogram_[i];
-      if (seen >= rank) return (static_cast<double>(i) + 0.5) * kBinUs;  // bin centre
+      // Bin centre, never above the largest period actually seen.
+      if (seen >= rank) return std::min((static_cast<double>(i) + 0.5) * kBinUs, max_us_);
     }
     return max_us_;
   };

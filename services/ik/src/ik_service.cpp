@@ -18,6 +18,10 @@ IkService::IkService(const runtime::ServiceContext& context)
                  dds::profile("trajectory")),
       joint_(context.participant, topics::name(robot_.name(), topics::kJointTrajectory),
              dds::profile("trajectory")),
+      requests_(context.participant, topics::name(robot_.name(), topics::kIkRequest),
+                dds::profile("request")),
+      replies_(context.participant, topics::name(robot_.name(), topics::kIkReply),
+               dds::profile("request")),
       status_(context.participant, robot_.name(), "ik"),
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
       downstream_(context.participant, robot_.name()) {
@@ -49,12 +53,23 @@ void IkService::update_health() {
 void IkService::run(const runtime::StopSource& stop) {
   dds::WaitSet waitset(participant_);
   waitset.attach(cartesian_.condition(), 1);
+  waitset.attach(requests_.condition(), 2);
   while (!stop.stop_requested()) {
     waitset.wait(50ms);
     update_health();
     cartesian_.take_each(
         [&](const armstack_CartesianTrajectory& t, const dds_sample_info_t&) { convert(t); });
+    requests_.take_each([&](const armstack_IkRequest& r, const dds_sample_info_t&) { answer(r); });
   }
+}
+
+void IkService::answer(const armstack_IkRequest& request) {
+  const auto result = kinematics_->solve_all(to_query(request));
+  if (!result) {
+    log_->warn("ik request {}: {}", request.request_id, result.error().message);
+  }
+  armstack_IkReply reply = reply_.build(request.request_id, result);
+  replies_.write(reply);
 }
 
 void IkService::convert(const armstack_CartesianTrajectory& trajectory) {

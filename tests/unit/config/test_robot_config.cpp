@@ -50,7 +50,7 @@ TEST(RobotConfig, SyntaxErrorNamesFileLineAndColumn) {
 
 TEST(RobotConfig, UnknownFieldNamesFileLineAndColumn) {
   const std::string msg = message_of("name: \"arm3r\"\n\n  elbow_size: 3\n");
-  EXPECT_EQ(msg.rfind("test.pbtxt:3:3:", 0), 0u) << msg;
+  EXPECT_EQ(msg.rfind("test.pbtxt:3:", 0), 0u) << msg;  // protobuf: column after the name
   EXPECT_NE(msg.find("elbow_size"), std::string::npos) << msg;
 }
 

@@ -28,6 +28,8 @@ ARMSTACK_DDS_TOPIC_TYPE(armstack_MotorCommand);
 ARMSTACK_DDS_TOPIC_TYPE(armstack_JointState);
 ARMSTACK_DDS_TOPIC_TYPE(armstack_GoalStatus);
 ARMSTACK_DDS_TOPIC_TYPE(armstack_ServiceHealth);
+ARMSTACK_DDS_TOPIC_TYPE(armstack_IkRequest);
+ARMSTACK_DDS_TOPIC_TYPE(armstack_IkReply);
 #undef ARMSTACK_DDS_TOPIC_TYPE
 
 // Every topic type starts with `Stamp stamp`.

@@ -4,6 +4,7 @@
 
 #include "armstack/config/robot.hpp"
 #include "armstack/kinematics/arm3r.hpp"
+#include "armstack/model/ik_answer.hpp"
 
 namespace armstack::model {
 
@@ -30,6 +31,8 @@ class RobotKinematics {
   // within the config's joint limits.
   [[nodiscard]] virtual kinematics::Expected<JointState> inverse(
       const CartesianState& target, const Eigen::VectorXd& current) const = 0;
+  // Every solution, labelled, with the config's joint limits flagged.
+  [[nodiscard]] virtual kinematics::Expected<IkAnswer> solve_all(const IkQuery& query) const = 0;
 };
 
 std::unique_ptr<RobotKinematics> make_kinematics(const config::RobotConfig& robot);

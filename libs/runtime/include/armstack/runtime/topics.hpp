@@ -12,6 +12,8 @@ inline constexpr std::string_view kMotorCommand = "motor_command";
 inline constexpr std::string_view kJointState = "joint_state";
 inline constexpr std::string_view kGoalStatus = "goal_status";
 inline constexpr std::string_view kHealth = "health";
+inline constexpr std::string_view kIkRequest = "ik_request";
+inline constexpr std::string_view kIkReply = "ik_reply";
 
 std::string name(std::string_view robot, std::string_view leaf);
 

@@ -1,12 +1,14 @@
 #pragma once
 // Cartesian trajectory -> joint trajectory (positions, velocities and
-// accelerations by the closed forms), on a continuous branch.
+// accelerations by the closed forms), on a continuous branch; and one-shot
+// requests (all labelled solutions of a target, or the error).
 #include <memory>
 
 #include "armstack/model/robot_kinematics.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/service.hpp"
 #include "armstack/services/goal_status.hpp"
+#include "armstack/services/ik_messages.hpp"
 #include "armstack/services/joint_state_cache.hpp"
 
 namespace armstack::services {
@@ -20,6 +22,7 @@ class IkService final : public runtime::Service {
  private:
   void update_health();
   void convert(const armstack_CartesianTrajectory& trajectory);
+  void answer(const armstack_IkRequest& request);
 
   const config::RobotConfig& robot_;
   std::shared_ptr<spdlog::logger> log_;
@@ -27,6 +30,9 @@ class IkService final : public runtime::Service {
   const dds::Participant& participant_;
   dds::Reader<armstack_CartesianTrajectory> cartesian_;
   dds::Writer<armstack_JointTrajectory> joint_;
+  dds::Reader<armstack_IkRequest> requests_;
+  dds::Writer<armstack_IkReply> replies_;
+  IkReplyBuilder reply_;
   GoalStatusWriter status_;
   JointStateCache joint_states_;
   runtime::HealthMonitor downstream_;
