@@ -4,3 +4,7 @@ armstack_add_gtest(NAME test_integration_goal SOURCES test_goal_pipeline.cpp
 # The services and the CLI must be built before these tests run.
 add_dependencies(test_integration_goal armstack armstack_planner armstack_ik armstack_controller
   armstack_motor_driver)
+
+armstack_add_gtest(NAME test_integration_cli SOURCES test_cli.cpp
+  DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration)
+add_dependencies(test_integration_cli armstack)

@@ -20,8 +20,11 @@ namespace {
 using namespace std::chrono_literals;
 using testing::Process;
 
-class GoalPipeline : public ::testing::Test {
+class Pipeline : public ::testing::Test {
  protected:
+  explicit Pipeline(const std::string& robot_file)
+      : config_path_(testing::source_path("deploy/robots/" + robot_file)) {}
+
   void SetUp() override {
     robot_ = config::load_robot(config_path_);
     env_ = {{"ARMSTACK_DOMAIN", std::to_string(domain_.id())}};
@@ -81,12 +84,22 @@ class GoalPipeline : public ::testing::Test {
   }
 
   testing::TestDomain domain_;
-  std::string config_path_ = testing::source_path("deploy/robots/arm3r.pbtxt");
+  std::string config_path_;
   config::RobotConfig robot_;
   std::map<std::string, std::string> env_;
   std::vector<Process> processes_;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<services::JointStateCache> states_;
+};
+
+class GoalPipeline : public Pipeline {
+ protected:
+  GoalPipeline() : Pipeline("arm3r.pbtxt") {}
+};
+
+class FiveBarPipeline : public Pipeline {
+ protected:
+  FiveBarPipeline() : Pipeline("fivebar.pbtxt") {}
 };
 
 TEST_F(GoalPipeline, ReachesGoalWithinOneMillimetreAndSucceedsInTime) {
@@ -117,6 +130,43 @@ TEST_F(GoalPipeline, UnreachableGoalIsRejectedWithAReasonAndNothingMoves) {
   // 300 more state samples (100 per joint at 1 kHz): the arm stays put.
   const Eigen::VectorXd after = positions_after(300);
   EXPECT_LT((after - before).cwiseAbs().maxCoeff(), 1e-9) << after.transpose();
+}
+
+TEST_F(GoalPipeline, IkServiceAnswersOneShotRequestsLikeTheLocalSolver) {
+  const auto ask = [&](std::vector<std::string> extra) {
+    std::vector<std::string> argv{testing::bin("armstack"), "ik", "--robot", config_path_,
+                                  "--domain", std::to_string(domain_.id()), "--json"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return testing::run_command(argv, env_, 30s);
+  };
+  for (const std::vector<std::string>& target :
+       {std::vector<std::string>{"--xyz", "0.3", "0.2", "0.6", "--vel", "0.1", "0", "-0.05"},
+        std::vector<std::string>{"--xyz", "3", "0", "0"}}) {
+    auto remote_args = target;
+    remote_args.push_back("--remote");
+    const auto local = ask(target);
+    const auto remote = ask(remote_args);
+    EXPECT_EQ(remote.exit_code, local.exit_code) << remote.err;
+    // Same doubles, bit for bit, through DDS.
+    EXPECT_EQ(remote.out, local.out) << remote.err;
+    EXPECT_FALSE(local.out.empty());
+  }
+}
+
+// The paper's move: A(0, 0.25 m) -> B(0.04, 0.29 m) in 5 s.
+TEST_F(FiveBarPipeline, PaperMoveFromAToBIn5Seconds) {
+  const auto kinematics = model::make_kinematics(robot_);
+  const auto start = kinematics->forward(positions_after(3));
+  ASSERT_TRUE(start.has_value());
+  EXPECT_LT((*start - Eigen::Vector3d(0.0, 0.25, 0.0)).norm(), 1e-6);
+  const auto result = goal(0.04, 0.29, 0.0, 5.0);
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err << logs_text();
+  const auto json = nlohmann::json::parse(result.out);
+  EXPECT_EQ(json["state"], "succeeded");
+  EXPECT_LE(json["elapsed_s"].get<double>(), 7.0);
+  const auto reached = kinematics->forward(positions_after(20));
+  ASSERT_TRUE(reached.has_value());
+  EXPECT_LT((*reached - Eigen::Vector3d(0.04, 0.29, 0.0)).norm(), 1e-3);
 }
 
 }  // namespace
