@@ -43,8 +43,7 @@ void require_positive(Problems& problems, const SourceMap& map,
                       const google::protobuf::Message& message, const std::string& field,
                       bool present, double value, const std::string& label) {
   if (!present) {
-    problems.add(map.where(message, field).empty() ? map.file() : map.file(),
-                 label + " is missing: set " + field + " (> 0)");
+    problems.add(map.file(), label + " is missing: set " + field + " (> 0)");
   } else if (!(value > 0.0) || !std::isfinite(value)) {
     problems.add(map.where(message, field), label + " must be a finite number > 0, got " + num(value));
   }
@@ -198,7 +197,7 @@ std::filesystem::path find_robot(const std::string& name_or_path) {
   dirs.emplace_back(ARMSTACK_SOURCE_ROBOTS_DIR);
   std::string looked;
   for (const auto& dir : dirs) {
-    const fs::path candidate = dir / (name_or_path + ".pbtxt");
+    fs::path candidate = dir / (name_or_path + ".pbtxt");
     if (fs::exists(candidate)) return candidate;
     looked += (looked.empty() ? "" : ", ") + candidate.string();
   }

@@ -168,17 +168,24 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
   }
 
   // ---- positions, eqs 1, 10, 24, 27, 38 (phi by atan2, not sign() * acos) ----
+  // Law of cosines with the difference of squares factored, (d2 - d3)(d2 + d3), so that
+  // d2 = d3 does not cancel catastrophically for small d.
   const double phi = std::atan2(yM, xM);
-  const double cO2 = detail::clamp_unit((g.d2 * g.d2 + d * d - g.d3 * g.d3) / (2.0 * g.d2 * d));
-  const double cM = detail::clamp_unit((g.d3 * g.d3 + d * d - g.d2 * g.d2) / (2.0 * g.d3 * d));
+  const double diff2 = (g.d2 - g.d3) * (g.d2 + g.d3);
+  const double cO2 = detail::clamp_unit((d * d + diff2) / (2.0 * g.d2 * d));
   const double O2 = std::acos(cO2);
-  const double M = std::acos(cM);
   const double phi20 = phi + sigma * O2;
-  const double phi30 = phi - sigma * M;
-
+  // phi30 = phi - sigma M (eq 38), evaluated as the direction of the forearm from the
+  // elbow. Identical in exact arithmetic; near the reach limits, where acos is
+  // ill-conditioned, two independent acos calls would round O2 and M inconsistently and
+  // move the end point sideways by ~d2 * 1e-8 m. This way the end point error is second
+  // order in the rounding of O2.
+  const double phi30 = std::atan2(yM - g.d2 * std::sin(phi20), xM - g.d2 * std::cos(phi20));
+  const double M = std::abs(wrap_angle(phi - phi30));  // in [0, pi]
+  const double cM = std::cos(M);
   Arm3RSolution sol;
   sol.branch = Arm3RBranch{branch.base, sigma > 0 ? +1 : -1};
-  sol.q = Eigen::Vector3d(wrap_angle(yaw), wrap_angle(phi20), phi30 - phi20);
+  sol.q = Eigen::Vector3d(wrap_angle(yaw), wrap_angle(phi20), wrap_angle(phi30 - phi20));
   if (!req.velocity) return sol;
 
   // ---- velocities, eqs 39-43 ----

@@ -26,6 +26,23 @@ bool HealthStatus::set(ServiceState state, std::string detail) {
   return changed;
 }
 
+void HealthStatus::report_readiness(const std::string& waiting_for, spdlog::logger& log) {
+  const bool ready = waiting_for.empty();
+  {
+    std::lock_guard lock(mutex_);
+    if (snapshot_.detail == waiting_for &&
+        (snapshot_.state == ServiceState::ready) == ready) {
+      return;
+    }
+  }
+  set(ready ? ServiceState::ready : ServiceState::starting, waiting_for);
+  if (ready) {
+    log.info("ready");
+  } else {
+    log.info("not ready: {}", waiting_for);
+  }
+}
+
 void HealthStatus::set_loop(const LoopStatistics& loop) {
   std::lock_guard lock(mutex_);
   snapshot_.loop = loop;

@@ -106,6 +106,7 @@ int run_services_main(int argc, char** argv, const std::string& program,
 
   std::atomic<bool> failed{false};
   std::vector<std::thread> threads;
+  threads.reserve(instances.size());
   for (auto& service : instances) {
     threads.emplace_back([&, s = service.get()] {
       try {

@@ -28,6 +28,8 @@ std::string_view to_string(armstack_ReasonCode reason) {
     case armstack_REASON_NOT_READY: return "not_ready";
     case armstack_REASON_TIMEOUT: return "timeout";
     case armstack_REASON_PREEMPTED: return "preempted";
+    case armstack_REASON_CANCELED: return "canceled";
+    case armstack_REASON_BAD_PROGRAM: return "bad_program";
     case armstack_REASON_INTERNAL: return "internal";
   }
   return "unknown";
@@ -56,7 +58,7 @@ GoalStatusWriter::GoalStatusWriter(const dds::Participant& participant, const st
 
 void GoalStatusWriter::publish(uint64_t goal_id, armstack_GoalState state,
                                armstack_ReasonCode reason, const std::string& text,
-                               double progress) {
+                               double progress, int64_t trajectory_start_ns) {
   armstack_GoalStatus sample{};
   sample.goal_id = goal_id;
   sample.state = state;
@@ -64,6 +66,7 @@ void GoalStatusWriter::publish(uint64_t goal_id, armstack_GoalState state,
   std::strncpy(sample.text, text.c_str(), sizeof sample.text - 1);
   std::strncpy(sample.stage, stage_.c_str(), sizeof sample.stage - 1);
   sample.progress = progress;
+  sample.trajectory_start_ns = trajectory_start_ns;
   writer_.write(sample);
 }
 

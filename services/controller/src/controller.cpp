@@ -45,14 +45,7 @@ void Controller::update_health() {
   } else if (commands_.matched() == 0) {
     why = "waiting for a motor driver to subscribe to " + commands_.topic_name();
   }
-  if (health_.set(why.empty() ? runtime::ServiceState::ready : runtime::ServiceState::starting,
-                  why)) {
-    if (why.empty()) {
-      log_->info("ready");
-    } else {
-      log_->info("not ready: {}", why);
-    }
-  }
+  health_.report_readiness(why, *log_);
 }
 
 void Controller::finish(armstack_GoalState state, armstack_ReasonCode reason,
@@ -93,21 +86,42 @@ void Controller::take_trajectories(Clock::time_point now) {
           Eigen::Map<const RowMajor>(t.positions._buffer, rows, cols),
           Eigen::Map<const RowMajor>(t.velocities._buffer, rows, cols),
           Eigen::Map<const RowMajor>(t.accelerations._buffer, rows, cols));
-      if (goal_) {
-        finish(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
-               fmt::format("replaced by goal {}", t.goal_id));
+      // An explicit start time (a preemption spliced onto the current
+      // reference) is on the shared wall clock; track on the steady one.
+      auto start = now;
+      if (t.start_time_ns != 0) {
+        start += std::chrono::nanoseconds(t.start_time_ns - dds_time());
+        if (start < now) {
+          log_->warn("goal {}: trajectory arrived {:.1f} ms after its start time", t.goal_id,
+                     seconds(now - start) * 1e3);
+        }
       }
-      goal_ = ActiveGoal{t.goal_id, std::move(trajectory), now, std::nullopt, 0.0};
-      status_.publish(t.goal_id, armstack_GOAL_EXECUTING, armstack_REASON_NONE,
-                      fmt::format("tracking {} points over {:.3f} s", points,
-                                  goal_->trajectory.duration()));
-      log_->info("goal {}: executing {} points over {:.3f} s", t.goal_id, points,
-                 goal_->trajectory.duration());
+      if (pending_) {
+        status_.publish(pending_->id, armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
+                        fmt::format("replaced by goal {} before it started", t.goal_id));
+      }
+      pending_ = ActiveGoal{t.goal_id, std::move(trajectory), start, 0, std::nullopt, 0.0};
     } catch (const std::invalid_argument& e) {
       status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
                       std::string("bad joint trajectory: ") + e.what());
     }
   });
+}
+
+void Controller::start_pending(Clock::time_point now) {
+  if (!pending_ || now < pending_->start) return;
+  if (goal_) {
+    finish(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
+           fmt::format("replaced by goal {}", pending_->id));
+  }
+  goal_ = std::move(pending_);
+  pending_.reset();
+  goal_->start_wall_ns =
+      dds_time() - std::chrono::duration_cast<std::chrono::nanoseconds>(now - goal_->start).count();
+  status_.publish(goal_->id, armstack_GOAL_EXECUTING, armstack_REASON_NONE,
+                  fmt::format("tracking {:.3f} s", goal_->trajectory.duration()), 0.0,
+                  goal_->start_wall_ns);
+  log_->info("goal {}: executing over {:.3f} s", goal_->id, goal_->trajectory.duration());
 }
 
 void Controller::check_goal(Clock::time_point now) {
@@ -118,7 +132,7 @@ void Controller::check_goal(Clock::time_point now) {
   if (progress - goal_->last_progress_report >= 0.1 && progress < 1.0) {
     goal_->last_progress_report = progress;
     status_.publish(goal_->id, armstack_GOAL_EXECUTING, armstack_REASON_NONE, "tracking",
-                    progress);
+                    progress, goal_->start_wall_ns);
   }
   if (t < duration) return;
   const Eigen::VectorXd target = goal_->trajectory.final_position();
@@ -166,6 +180,7 @@ void Controller::step(Clock::time_point now, double dt) {
     command.torque_nm = out.command_nm;
     command.reference_rad = ref.position;
     command.reference_velocity = ref.velocity;
+    command.reference_acceleration = ref.acceleration;
     command.feedforward_nm = out.feedforward_nm;
     command.brake = false;
     commands_.write(command);
@@ -200,6 +215,7 @@ void Controller::run(const runtime::StopSource& stop) {
       holding_started_ = true;
     }
     take_trajectories(now);
+    start_pending(now);
     step(now, dt);
     if (goal_) check_goal(now);
   }

@@ -40,14 +40,7 @@ void IkService::update_health() {
   } else if (!downstream_.ready("controller")) {
     why = "waiting for the controller to report ready";
   }
-  if (health_.set(why.empty() ? runtime::ServiceState::ready : runtime::ServiceState::starting,
-                  why)) {
-    if (why.empty()) {
-      log_->info("ready");
-    } else {
-      log_->info("not ready: {}", why);
-    }
-  }
+  health_.report_readiness(why, *log_);
 }
 
 void IkService::run(const runtime::StopSource& stop) {
@@ -81,8 +74,14 @@ void IkService::convert(const armstack_CartesianTrajectory& trajectory) {
     return;
   }
   std::vector<double> times(n), positions(n * dof), velocities(n * dof), accelerations(n * dof);
+  // The planner's seed makes this the same branch it validated; without
+  // one, start from where the arm is.
   joint_states_.update();
   Eigen::VectorXd q = joint_states_.positions();
+  if (trajectory.start_joints._length == dof) {
+    q = Eigen::Map<const Eigen::VectorXd>(trajectory.start_joints._buffer,
+                                          static_cast<Eigen::Index>(dof));
+  }
   for (uint32_t i = 0; i < n; ++i) {
     const armstack_CartesianPoint& p = trajectory.points._buffer[i];
     model::CartesianState state;
@@ -115,6 +114,7 @@ void IkService::convert(const armstack_CartesianTrajectory& trajectory) {
   armstack_JointTrajectory out{};
   out.goal_id = trajectory.goal_id;
   out.goal_stamp = trajectory.goal_stamp;
+  out.start_time_ns = trajectory.start_time_ns;
   out.joint_count = static_cast<uint32_t>(dof);
   borrow(out.time_from_start_s, times);
   borrow(out.positions, positions);

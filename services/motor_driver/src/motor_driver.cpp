@@ -27,7 +27,7 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
     Joint entry{j, plant::Drive(config::drive_params(joint))};
     entry.drive.reset(joint.initial_position_rad());
     slot_of_joint_[j] = static_cast<int>(joints_.size());
-    joints_.push_back(std::move(entry));
+    joints_.push_back(entry);
     log_->info("joint {} ({}): J_eq {} kg m^2, B_eq {} N m s/rad, gear ratio {}, torque limit {} "
                "N m, starts at {} rad",
                j, joint.name(), joint.drive().j_eq(), joint.drive().b_eq(),

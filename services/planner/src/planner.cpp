@@ -42,14 +42,7 @@ void Planner::update_health() {
   } else if (!downstream_.ready("ik")) {
     why = "waiting for the ik service to report ready";
   }
-  if (health_.set(why.empty() ? runtime::ServiceState::ready : runtime::ServiceState::starting,
-                  why)) {
-    if (why.empty()) {
-      log_->info("ready");
-    } else {
-      log_->info("not ready: {}", why);
-    }
-  }
+  health_.report_readiness(why, *log_);
   not_ready_ = why;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Shared helpers for the kinematics tests: seeded random numbers and sample counts.
 
+#include <cstdio>
 #include <cstdlib>
 #include <numbers>
 #include <random>
@@ -52,9 +53,17 @@ inline FiveBarGeometry random_fivebar_geometry(Rng& rng) {
                          rng.uniform(0.1, 0.5), rng.uniform(0.1, 0.4)};
 }
 
+inline std::string fmt(long v) { return std::to_string(v); }
+inline std::string fmt(int v) { return std::to_string(v); }
+inline std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
 inline std::string str(const Eigen::VectorXd& v) {
   std::string s = "(";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v[i]);
   return s + ")";
 }
 

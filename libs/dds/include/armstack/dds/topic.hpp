@@ -30,6 +30,10 @@ ARMSTACK_DDS_TOPIC_TYPE(armstack_GoalStatus);
 ARMSTACK_DDS_TOPIC_TYPE(armstack_ServiceHealth);
 ARMSTACK_DDS_TOPIC_TYPE(armstack_IkRequest);
 ARMSTACK_DDS_TOPIC_TYPE(armstack_IkReply);
+ARMSTACK_DDS_TOPIC_TYPE(armstack_CancelRequest);
+ARMSTACK_DDS_TOPIC_TYPE(armstack_Program);
+ARMSTACK_DDS_TOPIC_TYPE(armstack_GripperCommand);
+ARMSTACK_DDS_TOPIC_TYPE(armstack_GripperState);
 #undef ARMSTACK_DDS_TOPIC_TYPE
 
 // Every topic type starts with `Stamp stamp`.

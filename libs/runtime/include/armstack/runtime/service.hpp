@@ -3,6 +3,7 @@
 // participant and a robot config. It never owns main, so the same class
 // runs in its own executable or next to others in one process.
 #include <spdlog/logger.h>
+#include <spdlog/fmt/fmt.h>
 
 #include <memory>
 #include <mutex>
@@ -29,6 +30,9 @@ class HealthStatus {
   };
   // Returns true when the state changed (for logging transitions once).
   bool set(ServiceState state, std::string detail = {});
+  // Ready when `waiting_for` is empty, else starting with it as the detail;
+  // logs each change once.
+  void report_readiness(const std::string& waiting_for, spdlog::logger& log);
   void set_loop(const LoopStatistics& loop);
   [[nodiscard]] Snapshot snapshot() const;
 

@@ -14,6 +14,10 @@ inline constexpr std::string_view kGoalStatus = "goal_status";
 inline constexpr std::string_view kHealth = "health";
 inline constexpr std::string_view kIkRequest = "ik_request";
 inline constexpr std::string_view kIkReply = "ik_reply";
+inline constexpr std::string_view kCancel = "cancel";
+inline constexpr std::string_view kProgram = "program";
+inline constexpr std::string_view kGripperCommand = "gripper_command";
+inline constexpr std::string_view kGripperState = "gripper_state";
 
 std::string name(std::string_view robot, std::string_view leaf);
 

@@ -18,7 +18,7 @@ class GoalStatusWriter {
   GoalStatusWriter(const dds::Participant& participant, const std::string& robot,
                    std::string stage);
   void publish(uint64_t goal_id, armstack_GoalState state, armstack_ReasonCode reason,
-               const std::string& text, double progress = 0.0);
+               const std::string& text, double progress = 0.0, int64_t trajectory_start_ns = 0);
   [[nodiscard]] dds::Writer<armstack_GoalStatus>& writer() { return writer_; }
 
  private:

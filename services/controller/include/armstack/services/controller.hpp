@@ -25,13 +25,15 @@ class Controller final : public runtime::Service {
   struct ActiveGoal {
     uint64_t id = 0;
     trajectory::SampledTrajectory trajectory;
-    std::chrono::steady_clock::time_point start;
+    std::chrono::steady_clock::time_point start;  // when tracking starts (may be in the future)
+    int64_t start_wall_ns = 0;                    // the same on the wall clock (dds_time)
     std::optional<std::chrono::steady_clock::time_point> settled_since;
     double last_progress_report = 0;  // EXECUTING at 0 % is sent on receipt
   };
 
   void update_health();
   void take_trajectories(std::chrono::steady_clock::time_point now);
+  void start_pending(std::chrono::steady_clock::time_point now);
   void step(std::chrono::steady_clock::time_point now, double dt);
   void check_goal(std::chrono::steady_clock::time_point now);
   void finish(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
@@ -47,6 +49,7 @@ class Controller final : public runtime::Service {
   bool holding_started_ = false;
   Eigen::VectorXd hold_;                         // joint positions held without a goal
   std::optional<ActiveGoal> goal_;
+  std::optional<ActiveGoal> pending_;  // received, waiting for its start time
   trajectory::JointSample reference_;
 };
 
