@@ -157,9 +157,12 @@ void validate(const RobotConfig& robot, const SourceMap& map) {
   if (!(p.sample_period_s() > 0)) {
     problems.add(map.file(), "planner.sample_period_s must be > 0");
   }
-  if (!(p.default_duration_s() > 0) || !(p.max_duration_s() >= p.default_duration_s())) {
-    problems.add(map.file(), "planner durations must satisfy 0 < default_duration_s <= max_duration_s");
+  if (!(p.max_duration_s() > 0)) problems.add(map.file(), "planner.max_duration_s must be > 0");
+  if (!(p.max_speed_m_s() > 0) || !(p.max_acceleration_m_s2() > 0) || !(p.max_jerk_m_s3() > 0)) {
+    problems.add(map.file(),
+                 "planner.max_speed_m_s, max_acceleration_m_s2 and max_jerk_m_s3 must be > 0");
   }
+  if (!(p.preempt_lead_s() > 0)) problems.add(map.file(), "planner.preempt_lead_s must be > 0");
   problems.throw_if_any();
 }
 

@@ -30,11 +30,10 @@ std::optional<Error> check_limits(const JointLimits3* limits) {
   }
   for (int i = 0; i < 3; ++i) {
     if (limits->lower[i] > limits->upper[i]) {
-      Error e = detail::make_error(ErrorCode::invalid_input,
-                                   std::string("joint ") + std::to_string(i) + " (" +
-                                       kJointNames[i] + ") lower limit " +
-                                       num(limits->lower[i]) + " rad exceeds upper limit " +
-                                       num(limits->upper[i]) + " rad");
+      Error e = detail::make_error(
+          ErrorCode::invalid_input,
+          std::string("joint ") + std::to_string(i) + " (" + kJointNames[i] + ") lower limit " +
+              num(limits->lower[i]) + " rad exceeds upper limit " + num(limits->upper[i]) + " rad");
       e.joint = i;
       return e;
     }
@@ -44,20 +43,19 @@ std::optional<Error> check_limits(const JointLimits3* limits) {
 
 std::optional<Error> check_request(const Arm3RIkRequest& request) {
   if (!request.position.allFinite()) {
-    return detail::make_error(ErrorCode::invalid_input,
-                              "target position " + detail::describe_vector(request.position) +
-                                  " is not finite");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "target position " + detail::describe_vector(request.position) + " is not finite");
   }
   if (request.velocity && !request.velocity->allFinite()) {
-    return detail::make_error(ErrorCode::invalid_input,
-                              "target velocity " + detail::describe_vector(*request.velocity) +
-                                  " is not finite");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "target velocity " + detail::describe_vector(*request.velocity) + " is not finite");
   }
   if (request.acceleration && !request.acceleration->allFinite()) {
-    return detail::make_error(ErrorCode::invalid_input,
-                              "target acceleration " +
-                                  detail::describe_vector(*request.acceleration) +
-                                  " is not finite");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "target acceleration " + detail::describe_vector(*request.acceleration) + " is not finite");
   }
   if (request.acceleration && !request.velocity) {
     return detail::make_error(ErrorCode::invalid_input,
@@ -68,9 +66,9 @@ std::optional<Error> check_request(const Arm3RIkRequest& request) {
                               "seed yaw " + num(request.seed_yaw) + " is not finite");
   }
   if (!std::isfinite(request.singular_tolerance) || request.singular_tolerance < 0.0) {
-    return detail::make_error(ErrorCode::invalid_input, "singular tolerance " +
-                                                            num(request.singular_tolerance) +
-                                                            " must be finite and >= 0");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "singular tolerance " + num(request.singular_tolerance) + " must be finite and >= 0");
   }
   return std::nullopt;
 }
@@ -143,18 +141,17 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
   const char* side = front ? "front" : "back";
   if (d > reach + tol) {
     Error e = detail::make_error(ErrorCode::unreachable,
-                                 std::string("target ") + num(d) + " m from the shoulder (" +
-                                     side + " branch) is " + num(d - reach) +
-                                     " m beyond the reach " + num(reach) + " m");
+                                 std::string("target ") + num(d) + " m from the shoulder (" + side +
+                                     " branch) is " + num(d - reach) + " m beyond the reach " +
+                                     num(reach) + " m");
     e.out_of_reach_m = d - reach;
     return e;
   }
   if (d < inner - tol) {
-    Error e = detail::make_error(ErrorCode::unreachable,
-                                 std::string("target ") + num(d) + " m from the shoulder (" +
-                                     side + " branch) is " + num(inner - d) +
-                                     " m inside the inner reach limit |d2 - d3| = " +
-                                     num(inner) + " m");
+    Error e = detail::make_error(
+        ErrorCode::unreachable,
+        std::string("target ") + num(d) + " m from the shoulder (" + side + " branch) is " +
+            num(inner - d) + " m inside the inner reach limit |d2 - d3| = " + num(inner) + " m");
     e.out_of_reach_m = inner - d;
     return e;
   }
@@ -196,8 +193,8 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
     Error e = detail::make_error(
         ErrorCode::singular,
         std::string("arm ") + (stretched ? "stretched" : "folded") + " (|sin(theta)| = " +
-            num(sin_theta) + " < " + num(req.singular_tolerance) + ", d = " + num(d) +
-            " m vs " + (stretched ? "d2 + d3 = " + num(reach) : "|d2 - d3| = " + num(inner)) +
+            num(sin_theta) + " < " + num(req.singular_tolerance) + ", d = " + num(d) + " m vs " +
+            (stretched ? "d2 + d3 = " + num(reach) : "|d2 - d3| = " + num(inner)) +
             " m): joint rates are undefined");
     e.singularity = stretched ? Singularity::arm_stretched : Singularity::arm_folded;
     return e;
@@ -213,28 +210,27 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
     const double across = -v.x() * sy + v.y() * cy;
     if (std::abs(across) > 1e-9 * vh_norm) {
       Error e = detail::make_error(
-          ErrorCode::singular,
-          "target on the base axis with a horizontal velocity " + num(across) +
-              " m/s across the arm plane (yaw " + num(wrap_angle(yaw)) +
-              " rad): the yaw rate would be infinite");
+          ErrorCode::singular, "target on the base axis with a horizontal velocity " + num(across) +
+                                   " m/s across the arm plane (yaw " + num(wrap_angle(yaw)) +
+                                   " rad): the yaw rate would be infinite");
       e.singularity = Singularity::base_axis;
       return e;
     }
     xM_dot = along;  // already signed for this branch
   } else {
-    rdot = (f.x * v.x() + f.y * v.y()) / f.r;                // eq 39
-    yaw_dot = (f.x * v.y() - f.y * v.x()) / (f.r * f.r);     // eq 39
+    rdot = (f.x * v.x() + f.y * v.y()) / f.r;             // eq 39
+    yaw_dot = (f.x * v.y() - f.y * v.x()) / (f.r * f.r);  // eq 39
     xM_dot = sb * rdot;
   }
   const double yM_dot = v.z();
   const double cphi = xM / d, sphi = yM / d;
   const double sO2 = std::sin(O2), sM = std::sin(M);
-  const double phi_dot = (yM_dot * cphi - xM_dot * sphi) / d;          // eq 39
-  const double d_dot = (xM * xM_dot + yM * yM_dot) / d;                // eq 39
-  const double O2_dot = d_dot * (g.d2 * cO2 - d) / (g.d2 * d * sO2);   // eq 40
-  const double M_dot = d_dot * (g.d3 * cM - d) / (g.d3 * d * sM);      // eq 42
-  const double w20 = phi_dot + sigma * O2_dot;                         // eq 41
-  const double w30 = phi_dot - sigma * M_dot;                          // eq 43
+  const double phi_dot = (yM_dot * cphi - xM_dot * sphi) / d;         // eq 39
+  const double d_dot = (xM * xM_dot + yM * yM_dot) / d;               // eq 39
+  const double O2_dot = d_dot * (g.d2 * cO2 - d) / (g.d2 * d * sO2);  // eq 40
+  const double M_dot = d_dot * (g.d3 * cM - d) / (g.d3 * d * sM);     // eq 42
+  const double w20 = phi_dot + sigma * O2_dot;                        // eq 41
+  const double w30 = phi_dot - sigma * M_dot;                         // eq 43
   sol.qd = Eigen::Vector3d(yaw_dot, w20, w30 - w20);
   if (!req.acceleration) return sol;
 
@@ -247,11 +243,11 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
     const double along = a.x() * cy + a.y() * sy;
     const double across = -a.x() * sy + a.y() * cy;
     if (std::abs(across) > 1e-9 * std::hypot(a.x(), a.y())) {
-      Error e = detail::make_error(
-          ErrorCode::singular,
-          "target on the base axis with a horizontal acceleration " + num(across) +
-              " m/s^2 across the arm plane (yaw " + num(wrap_angle(yaw)) +
-              " rad): the yaw acceleration would be infinite");
+      Error e = detail::make_error(ErrorCode::singular,
+                                   "target on the base axis with a horizontal acceleration " +
+                                       num(across) + " m/s^2 across the arm plane (yaw " +
+                                       num(wrap_angle(yaw)) +
+                                       " rad): the yaw acceleration would be infinite");
       e.singularity = Singularity::base_axis;
       return e;
     }
@@ -272,7 +268,7 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
                          (g.d2 * d * sO2);  // eq 45
   const double M_ddot = (d_ddot * (g.d3 * cM - d) - d_dot * d_dot -
                          2.0 * g.d3 * d_dot * M_dot * sM - d * g.d3 * M_dot * M_dot * cM) /
-                        (g.d3 * d * sM);  // eq 47
+                        (g.d3 * d * sM);          // eq 47
   const double e20 = phi_ddot + sigma * O2_ddot;  // eq 46
   const double e30 = phi_ddot - sigma * M_ddot;   // eq 48
   sol.qdd = Eigen::Vector3d(yaw_ddot, e20, e30 - e20);
@@ -307,8 +303,7 @@ std::optional<Error> validate_all(const Arm3RGeometry& g, const Arm3RIkRequest& 
 }
 
 Expected<Arm3RIkResult> solve_all_impl(const Arm3RGeometry& g, const Arm3RIkRequest& req,
-                                       const JointLimits3* limits, bool drop,
-                                       double seed_yaw) {
+                                       const JointLimits3* limits, bool drop, double seed_yaw) {
   const TargetFrame f = make_frame(g, req, seed_yaw);
   Arm3RIkResult result;
   result.base_yaw_free = f.on_axis;
@@ -352,9 +347,9 @@ std::optional<Error> arm3r_check_geometry(const Arm3RGeometry& g) {
                                   num(g.d2) + ", d3 = " + num(g.d3) + ", a1 = " + num(g.a1));
   }
   if (!(g.d2 > 0.0) || !(g.d3 > 0.0)) {
-    return detail::make_error(ErrorCode::invalid_input,
-                              "3R link lengths must be positive: d2 = " + num(g.d2) +
-                                  " m, d3 = " + num(g.d3) + " m");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "3R link lengths must be positive: d2 = " + num(g.d2) + " m, d3 = " + num(g.d3) + " m");
   }
   return std::nullopt;
 }
@@ -413,8 +408,7 @@ Eigen::Matrix3d arm3r_jacobian_dot(const Arm3RGeometry& g, const Eigen::Vector3d
 }
 
 Eigen::Vector3d arm3r_forward_acceleration(const Arm3RGeometry& g, const Eigen::Vector3d& q,
-                                           const Eigen::Vector3d& qd,
-                                           const Eigen::Vector3d& qdd) {
+                                           const Eigen::Vector3d& qd, const Eigen::Vector3d& qdd) {
   return arm3r_jacobian(g, q) * qdd + arm3r_jacobian_dot(g, q, qd) * qd;
 }
 
@@ -429,8 +423,7 @@ Expected<Arm3RSolution> arm3r_solve(const Arm3RGeometry& g, const Arm3RIkRequest
   if (auto e = validate_all(g, req, limits)) return std::move(*e);
   if (branch.sigma != 1 && branch.sigma != -1) {
     return detail::make_error(ErrorCode::invalid_input,
-                              "branch sigma must be +1 or -1, got " +
-                                  std::to_string(branch.sigma));
+                              "branch sigma must be +1 or -1, got " + std::to_string(branch.sigma));
   }
   const TargetFrame f = make_frame(g, req, req.seed_yaw);
   auto s = solve_branch(g, req, f, branch);
@@ -457,9 +450,9 @@ Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RI
                                             const JointLimits3* limits) {
   if (auto e = validate_all(g, req, limits)) return std::move(*e);
   if (!current.allFinite()) {
-    return detail::make_error(ErrorCode::invalid_input, "current configuration " +
-                                                            detail::describe_vector(current) +
-                                                            " is not finite");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "current configuration " + detail::describe_vector(current) + " is not finite");
   }
   auto all = solve_all_impl(g, req, nullptr, false, current[0]);
   if (!all) return all.error();

@@ -24,7 +24,9 @@ inline Error make_error(ErrorCode code, std::string message) {
   return Error{code, std::move(message)};
 }
 
-inline double clamp_unit(double c) { return c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c); }
+inline double clamp_unit(double c) {
+  return c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c);
+}
 
 template <int N>
 std::string describe_vector(const Eigen::Matrix<double, N, 1>& v) {

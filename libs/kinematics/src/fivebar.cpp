@@ -42,11 +42,10 @@ std::optional<Error> check_limits(const JointLimits2* limits) {
   }
   for (int i = 0; i < 2; ++i) {
     if (limits->lower[i] > limits->upper[i]) {
-      Error e = detail::make_error(ErrorCode::invalid_input,
-                                   std::string("joint ") + std::to_string(i) + " (" +
-                                       kJointNames[i] + ") lower limit " +
-                                       num(limits->lower[i]) + " rad exceeds upper limit " +
-                                       num(limits->upper[i]) + " rad");
+      Error e = detail::make_error(
+          ErrorCode::invalid_input,
+          std::string("joint ") + std::to_string(i) + " (" + kJointNames[i] + ") lower limit " +
+              num(limits->lower[i]) + " rad exceeds upper limit " + num(limits->upper[i]) + " rad");
       e.joint = i;
       return e;
     }
@@ -56,28 +55,28 @@ std::optional<Error> check_limits(const JointLimits2* limits) {
 
 std::optional<Error> check_request(const FiveBarIkRequest& r) {
   if (!r.position.allFinite()) {
-    return detail::make_error(ErrorCode::invalid_input, "target position " +
-                                                            detail::describe_vector(r.position) +
-                                                            " is not finite");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "target position " + detail::describe_vector(r.position) + " is not finite");
   }
   if (r.velocity && !r.velocity->allFinite()) {
-    return detail::make_error(ErrorCode::invalid_input, "target velocity " +
-                                                            detail::describe_vector(*r.velocity) +
-                                                            " is not finite");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "target velocity " + detail::describe_vector(*r.velocity) + " is not finite");
   }
   if (r.acceleration && !r.acceleration->allFinite()) {
-    return detail::make_error(ErrorCode::invalid_input,
-                              "target acceleration " + detail::describe_vector(*r.acceleration) +
-                                  " is not finite");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "target acceleration " + detail::describe_vector(*r.acceleration) + " is not finite");
   }
   if (r.acceleration && !r.velocity) {
     return detail::make_error(ErrorCode::invalid_input,
                               "an acceleration was given without a velocity");
   }
   if (!std::isfinite(r.singular_tolerance) || r.singular_tolerance < 0.0) {
-    return detail::make_error(ErrorCode::invalid_input,
-                              "singular tolerance " + num(r.singular_tolerance) +
-                                  " must be finite and >= 0");
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "singular tolerance " + num(r.singular_tolerance) + " must be finite and >= 0");
   }
   return std::nullopt;
 }
@@ -123,8 +122,7 @@ Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRe
     if (r > reach + tol) {
       Error e = detail::make_error(ErrorCode::unreachable,
                                    "target " + num(r) + " m from the base of " + who + " is " +
-                                       num(r - reach) + " m beyond its reach " + num(reach) +
-                                       " m");
+                                       num(r - reach) + " m beyond its reach " + num(reach) + " m");
       e.out_of_reach_m = r - reach;
       e.joint = i;
       return e;
@@ -147,9 +145,8 @@ Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRe
       return e;
     }
     const double s = i == 0 ? mode.s1 : mode.s4;
-    const double cb =
-        detail::clamp_unit((L.proximal * L.proximal + r * r - L.distal * L.distal) /
-                           (2.0 * L.proximal * r));
+    const double cb = detail::clamp_unit((L.proximal * L.proximal + r * r - L.distal * L.distal) /
+                                         (2.0 * L.proximal * r));
     const double t = std::atan2(rel.y(), rel.x()) + (s >= 0 ? 1.0 : -1.0) * std::acos(cb);
     sol.q[i] = wrap_angle(t);
     P[i] = L.base + L.proximal * Eigen::Vector2d(std::cos(t), std::sin(t));
@@ -164,12 +161,11 @@ Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRe
     k[i] = (E - P[i]).dot(n);  // = l_distal sin(angle proximal -> distal)
     if (std::abs(k[i]) < req.singular_tolerance * L.distal) {
       Error e = detail::make_error(
-          ErrorCode::singular, std::string("type-1 singularity: leg ") + std::to_string(i) +
-                                   " (" + kJointNames[i] + ") is " +
+          ErrorCode::singular, std::string("type-1 singularity: leg ") + std::to_string(i) + " (" +
+                                   kJointNames[i] + ") is " +
                                    ((E - P[i]).dot(P[i] - L.base) > 0 ? "stretched" : "folded") +
                                    " (|sin| = " + num(std::abs(k[i]) / L.distal) + " < " +
-                                   num(req.singular_tolerance) +
-                                   "): the joint rate is undefined");
+                                   num(req.singular_tolerance) + "): the joint rate is undefined");
       e.singularity = Singularity::type1;
       e.joint = i;
       return e;
@@ -308,18 +304,17 @@ Expected<FiveBarFkSolution> fivebar_forward(const FiveBarGeometry& g, const Eige
   const double inner = std::abs(g.l2 - g.l3);
   const double tol = detail::kReachRelTol * reach;
   if (c > reach + tol) {
-    Error e = detail::make_error(ErrorCode::unreachable,
-                                 "no assembly: the elbows are " + num(c) + " m apart, " +
-                                     num(c - reach) + " m more than l2 + l3 = " + num(reach) +
-                                     " m");
+    Error e = detail::make_error(
+        ErrorCode::unreachable, "no assembly: the elbows are " + num(c) + " m apart, " +
+                                    num(c - reach) + " m more than l2 + l3 = " + num(reach) + " m");
     e.out_of_reach_m = c - reach;
     return e;
   }
   if (c < inner - tol) {
-    Error e = detail::make_error(ErrorCode::unreachable,
-                                 "no assembly: the elbows are " + num(c) + " m apart, " +
-                                     num(inner - c) + " m less than |l2 - l3| = " + num(inner) +
-                                     " m");
+    Error e =
+        detail::make_error(ErrorCode::unreachable,
+                           "no assembly: the elbows are " + num(c) + " m apart, " + num(inner - c) +
+                               " m less than |l2 - l3| = " + num(inner) + " m");
     e.out_of_reach_m = inner - c;
     return e;
   }

@@ -35,6 +35,17 @@ class Arm3RKinematics final : public RobotKinematics {
     return model::solve_all(geometry_, &limits_, query);
   }
 
+  [[nodiscard]] kinematics::Expected<CartesianState> forward_state(
+      const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+      const Eigen::VectorXd& qdd) const override {
+    const Eigen::Vector3d q3 = q.head<3>(), qd3 = qd.head<3>(), qdd3 = qdd.head<3>();
+    CartesianState s;
+    s.position = kinematics::arm3r_forward(geometry_, q3);
+    s.velocity = kinematics::arm3r_forward_velocity(geometry_, q3, qd3);
+    s.acceleration = kinematics::arm3r_forward_acceleration(geometry_, q3, qd3, qdd3);
+    return s;
+  }
+
  private:
   kinematics::Arm3RGeometry geometry_;
   kinematics::JointLimits3 limits_;
@@ -70,6 +81,23 @@ class FiveBarKinematics final : public RobotKinematics {
 
   [[nodiscard]] kinematics::Expected<IkAnswer> solve_all(const IkQuery& query) const override {
     return model::solve_all(geometry_, &limits_, query);
+  }
+
+  [[nodiscard]] kinematics::Expected<CartesianState> forward_state(
+      const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+      const Eigen::VectorXd& qdd) const override {
+    const Eigen::Vector2d q2 = q.head<2>(), qd2 = qd.head<2>(), qdd2 = qdd.head<2>();
+    auto fk = kinematics::fivebar_forward(geometry_, q2, kappa_);
+    if (!fk) return fk.error();
+    auto v = kinematics::fivebar_forward_velocity(geometry_, q2, fk->xy, qd2);
+    if (!v) return v.error();
+    auto a = kinematics::fivebar_forward_acceleration(geometry_, q2, fk->xy, qd2, qdd2);
+    if (!a) return a.error();
+    CartesianState s;
+    s.position = {fk->xy.x(), fk->xy.y(), 0.0};
+    s.velocity = {v->x(), v->y(), 0.0};
+    s.acceleration = {a->x(), a->y(), 0.0};
+    return s;
   }
 
  private:

@@ -50,15 +50,16 @@ double fit_factor(const Geometry& g, const std::vector<double>& c, size_t k, dou
   const size_t n = c.size();
   const double dv = (velocity_out(g, c, k) - velocity_in(g, c, k)).norm();
   if (!(dv > 0.0)) return 1.0;
-  const double ka = kPeakStepVelocity * dv / l.acceleration;           // tau = ka x
-  const double kj = std::sqrt(kPeakStepAcceleration * dv / l.jerk);    // tau = kj sqrt(x)
+  const double ka = kPeakStepVelocity * dv / l.acceleration;         // tau = ka x
+  const double kj = std::sqrt(kPeakStepAcceleration * dv / l.jerk);  // tau = kj sqrt(x)
   double factor = 1.0;
   auto side = [&](double speed, double room) {
     // speed x tau(x) / 2 <= room
     factor = std::min(factor, std::sqrt(2.0 * room / (speed * ka)));
     factor = std::min(factor, std::cbrt(std::pow(2.0 * room / (speed * kj), 2.0)));
   };
-  if (k > 0) side(c[k - 1], k < n ? std::min(radius, 0.5 * g.lengths[k - 1]) : 0.5 * g.lengths[k - 1]);
+  if (k > 0)
+    side(c[k - 1], k < n ? std::min(radius, 0.5 * g.lengths[k - 1]) : 0.5 * g.lengths[k - 1]);
   if (k < n) side(c[k], k > 0 ? std::min(radius, 0.5 * g.lengths[k]) : 0.5 * g.lengths[k]);
   return factor;
 }
@@ -79,9 +80,9 @@ PlanResult<BlendedPath> BlendedPath::plan(const std::vector<Eigen::VectorXd>& po
   if (dim == 0) return detail::fail<BlendedPath>(PlanStatus::invalid_input, "empty points");
   for (size_t i = 0; i < points.size(); ++i) {
     if (points[i].size() != dim || !points[i].allFinite()) {
-      return detail::fail<BlendedPath>(PlanStatus::invalid_input,
-                                       "point " + std::to_string(i) +
-                                           " is not finite or has a different size");
+      return detail::fail<BlendedPath>(
+          PlanStatus::invalid_input,
+          "point " + std::to_string(i) + " is not finite or has a different size");
     }
   }
   if (!(blend_radius > 0.0) || !std::isfinite(blend_radius)) {
@@ -92,9 +93,9 @@ PlanResult<BlendedPath> BlendedPath::plan(const std::vector<Eigen::VectorXd>& po
   if (!std::isfinite(limits.velocity) || !std::isfinite(limits.acceleration) ||
       !std::isfinite(limits.jerk) || !(limits.velocity > 0.0) || !(limits.acceleration > 0.0) ||
       !(limits.jerk > 0.0)) {
-    return detail::fail<BlendedPath>(PlanStatus::invalid_input,
-                                     "blended path needs finite limits > 0, got " +
-                                         detail::describe(limits));
+    return detail::fail<BlendedPath>(
+        PlanStatus::invalid_input,
+        "blended path needs finite limits > 0, got " + detail::describe(limits));
   }
   const size_t n = points.size() - 1;  // segments
   Geometry g;
@@ -102,9 +103,9 @@ PlanResult<BlendedPath> BlendedPath::plan(const std::vector<Eigen::VectorXd>& po
     const Eigen::VectorXd d = points[i + 1] - points[i];
     const double len = d.norm();
     if (!(len > 0.0)) {
-      return detail::fail<BlendedPath>(PlanStatus::invalid_input,
-                                       "points " + std::to_string(i) + " and " +
-                                           std::to_string(i + 1) + " coincide");
+      return detail::fail<BlendedPath>(
+          PlanStatus::invalid_input,
+          "points " + std::to_string(i) + " and " + std::to_string(i + 1) + " coincide");
     }
     g.directions.push_back(d / len);
     g.lengths.push_back(len);
@@ -182,7 +183,7 @@ void BlendedPath::evaluate(double t, PathState& out) const {
     const double dsigma = 30.0 * u2 * (1.0 - 2.0 * u + u2);
     const double ddsigma = 60.0 * u * (1.0 - 3.0 * u + 2.0 * u2);
     const double i2 = u2 * u2 * (2.5 - 3.0 * u + u2);  // integral of sigma over [0, u]
-    const double i1 = u - i2;                           // integral of 1 - sigma
+    const double i1 = u - i2;                          // integral of 1 - sigma
     const Eigen::VectorXd dv = vout - vin;
     out.position = points_[k] - 0.5 * tau * vin + tau * (i1 * vin + i2 * vout);
     out.velocity = vin + sigma * dv;

@@ -26,9 +26,8 @@ namespace {
 void check_sizes(const Samples& s, const JointLimits& l) {
   const auto rows = static_cast<Eigen::Index>(s.times.size());
   const Eigen::Index joints = s.positions.cols();
-  if (s.positions.rows() != rows || s.velocities.rows() != rows ||
-      s.accelerations.rows() != rows || s.velocities.cols() != joints ||
-      s.accelerations.cols() != joints) {
+  if (s.positions.rows() != rows || s.velocities.rows() != rows || s.accelerations.rows() != rows ||
+      s.velocities.cols() != joints || s.accelerations.cols() != joints) {
     throw std::invalid_argument("limit check: sample arrays disagree in size");
   }
   if (l.position_min.size() != joints || l.position_max.size() != joints ||
@@ -83,10 +82,11 @@ LimitRatios worst_ratios(const Samples& samples, const JointLimits& limits) {
   LimitRatios out;
   for (Eigen::Index j = 0; j < samples.positions.cols(); ++j) {
     if (samples.positions.rows() == 0) break;
-    out.velocity =
-        std::max(out.velocity, samples.velocities.col(j).cwiseAbs().maxCoeff() / limits.velocity[j]);
-    out.acceleration = std::max(
-        out.acceleration, samples.accelerations.col(j).cwiseAbs().maxCoeff() / limits.acceleration[j]);
+    out.velocity = std::max(out.velocity,
+                            samples.velocities.col(j).cwiseAbs().maxCoeff() / limits.velocity[j]);
+    out.acceleration =
+        std::max(out.acceleration,
+                 samples.accelerations.col(j).cwiseAbs().maxCoeff() / limits.acceleration[j]);
   }
   return out;
 }

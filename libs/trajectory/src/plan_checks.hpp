@@ -9,7 +9,9 @@
 namespace armstack::trajectory::detail {
 
 // +inf or finite > 0.
-inline bool valid_limit(double x) { return x > 0.0 && !std::isnan(x); }
+inline bool valid_limit(double x) {
+  return x > 0.0 && !std::isnan(x);
+}
 
 inline std::string describe(const MotionLimits& l) {
   return "(v " + std::to_string(l.velocity) + ", a " + std::to_string(l.acceleration) + ", j " +

@@ -63,8 +63,7 @@ PlanResult<SCurveTimeLaw> SCurveTimeLaw::fastest(double distance, const MotionLi
   return detail::success(SCurveTimeLaw(p));
 }
 
-PlanResult<SCurveTimeLaw> SCurveTimeLaw::with_duration(double distance,
-                                                       const MotionLimits& limits,
+PlanResult<SCurveTimeLaw> SCurveTimeLaw::with_duration(double distance, const MotionLimits& limits,
                                                        double duration_s) {
   auto fast = fastest(distance, limits);
   if (!fast.ok()) return fast;

@@ -21,8 +21,8 @@ SyncResult synchronize(LawFamily family, const Eigen::VectorXd& distances,
   }
   double common = min_duration_s;
   for (size_t i = 0; i < n; ++i) {
-    const auto fast = plan_fastest(family, std::abs(distances[static_cast<Eigen::Index>(i)]),
-                                   limits[i]);
+    const auto fast =
+        plan_fastest(family, std::abs(distances[static_cast<Eigen::Index>(i)]), limits[i]);
     if (!fast.ok()) {
       out.status = fast.status;
       out.message = "axis " + std::to_string(i) + ": " + fast.message;

@@ -38,10 +38,9 @@ PlanResult<QuinticTimeLaw> QuinticTimeLaw::fastest(double distance, const Motion
   }
   if (distance == 0.0) return detail::success(QuinticTimeLaw());
   // Each term is 0 for an infinite limit.
-  const double t =
-      std::max({15.0 * distance / (8.0 * limits.velocity),
-                std::sqrt(10.0 * distance / (std::sqrt(3.0) * limits.acceleration)),
-                std::cbrt(60.0 * distance / limits.jerk)});
+  const double t = std::max({15.0 * distance / (8.0 * limits.velocity),
+                             std::sqrt(10.0 * distance / (std::sqrt(3.0) * limits.acceleration)),
+                             std::cbrt(60.0 * distance / limits.jerk)});
   return detail::success(QuinticTimeLaw(t));
 }
 

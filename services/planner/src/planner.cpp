@@ -5,30 +5,74 @@
 #include <cmath>
 
 #include "armstack/runtime/topics.hpp"
-#include "armstack/trajectory/time_law.hpp"
 
 namespace armstack::services {
 
 namespace topics = runtime::topics;
 using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+planning::Motion motion_of(armstack_MotionType m) {
+  return m == armstack_MOTION_PTP ? planning::Motion::ptp : planning::Motion::lin;
+}
+
+planning::Law law_of(armstack_TimeLawType l) {
+  switch (l) {
+    case armstack_LAW_TRAPEZOIDAL: return planning::Law::trapezoidal;
+    case armstack_LAW_SCURVE: return planning::Law::scurve;
+    default: return planning::Law::quintic;
+  }
+}
+
+template <class Seq, class T>
+void borrow(Seq& seq, std::vector<T>& v) {
+  seq._buffer = v.data();
+  seq._length = seq._maximum = static_cast<uint32_t>(v.size());
+  seq._release = false;
+}
+
+// Row-major copy of a (points x joints) matrix, as the topic carries it.
+std::vector<double> row_major(const Eigen::MatrixXd& m) {
+  std::vector<double> out(static_cast<size_t>(m.size()));
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      out.data(), m.rows(), m.cols()) = m;
+  return out;
+}
+
+}  // namespace
 
 Planner::Planner(const runtime::ServiceContext& context)
     : robot_(context.robot),
       log_(context.log),
-      kinematics_(model::make_kinematics(context.robot)),
+      planner_(context.robot),
       participant_(context.participant),
       goals_(context.participant, topics::name(robot_.name(), topics::kGoal),
              dds::profile("command")),
-      trajectories_(context.participant,
-                    topics::name(robot_.name(), topics::kCartesianTrajectory),
-                    dds::profile("trajectory")),
+      cancels_(context.participant, topics::name(robot_.name(), topics::kCancel),
+               dds::profile("command")),
+      programs_(context.participant, topics::name(robot_.name(), topics::kProgram),
+                dds::profile("command")),
+      statuses_(context.participant, topics::name(robot_.name(), topics::kGoalStatus),
+                dds::profile("status")),
+      gripper_states_(context.participant, topics::name(robot_.name(), topics::kGripperState),
+                      dds::profile("state")),
+      cartesian_(context.participant, topics::name(robot_.name(), topics::kCartesianTrajectory),
+                 dds::profile("trajectory")),
+      joint_(context.participant, topics::name(robot_.name(), topics::kJointTrajectory),
+             dds::profile("trajectory")),
+      gripper_commands_(context.participant,
+                        topics::name(robot_.name(), topics::kGripperCommand),
+                        dds::profile("command")),
       status_(context.participant, robot_.name(), "planner"),
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
       downstream_(context.participant, robot_.name()) {
   const auto& p = robot_.proto.planner();
-  log_->info("planner for {}: straight-line paths, quintic time law, default duration {} s, "
-             "max {} s, one point every {} s",
-             robot_.name(), p.default_duration_s(), p.max_duration_s(), p.sample_period_s());
+  log_->info("planner for {}: LIN and PTP moves, speed <= {} m/s, acceleration <= {} m/s^2, "
+             "one point every {} s, preemption {} s ahead",
+             robot_.name(), p.max_speed_m_s(), p.max_acceleration_m_s2(), p.sample_period_s(),
+             p.preempt_lead_s());
 }
 
 void Planner::update_health() {
@@ -37,10 +81,12 @@ void Planner::update_health() {
   std::string why;
   if (!joint_states_.fresh(500ms)) {
     why = "waiting for joint states of all joints (motor drivers running?)";
-  } else if (trajectories_.matched() == 0) {
-    why = "waiting for an ik service to subscribe to " + trajectories_.topic_name();
+  } else if (cartesian_.matched() == 0) {
+    why = "waiting for an ik service to subscribe to " + cartesian_.topic_name();
   } else if (!downstream_.ready("ik")) {
     why = "waiting for the ik service to report ready";
+  } else if (!downstream_.ready("controller")) {
+    why = "waiting for the controller to report ready";
   }
   health_.report_readiness(why, *log_);
   not_ready_ = why;
@@ -49,96 +95,271 @@ void Planner::update_health() {
 void Planner::run(const runtime::StopSource& stop) {
   dds::WaitSet waitset(participant_);
   waitset.attach(goals_.condition(), 1);
+  waitset.attach(cancels_.condition(), 2);
+  waitset.attach(programs_.condition(), 3);
+  waitset.attach(statuses_.condition(), 4);
+  waitset.attach(gripper_states_.condition(), 5);
   while (!stop.stop_requested()) {
-    waitset.wait(50ms);
+    waitset.wait(20ms);
     update_health();
-    goals_.take_each([&](const armstack_GoalPose& goal, const dds_sample_info_t&) { handle(goal); });
+    statuses_.take_each([&](const armstack_GoalStatus& s, const dds_sample_info_t&) { on_status(s); });
+    gripper_states_.take_each(
+        [&](const armstack_GripperState& s, const dds_sample_info_t&) { on_gripper(s); });
+    cancels_.take_each([&](const armstack_CancelRequest& c, const dds_sample_info_t&) { on_cancel(c); });
+    programs_.take_each([&](const armstack_Program& p, const dds_sample_info_t&) { on_program(p); });
+    goals_.take_each([&](const armstack_GoalPose& g, const dds_sample_info_t&) { on_goal(g); });
+    check_program_timers();
   }
 }
 
-void Planner::reject(uint64_t goal_id, armstack_ReasonCode reason, const std::string& text) {
-  log_->warn("goal {} rejected ({}): {}", goal_id, to_string(reason), text);
-  status_.publish(goal_id, armstack_GOAL_REJECTED, reason, text);
+void Planner::reject(uint64_t id, armstack_ReasonCode reason, const std::string& text) {
+  log_->warn("goal {} rejected ({}): {}", id, to_string(reason), text);
+  status_.publish(id, armstack_GOAL_REJECTED, reason, text);
 }
 
-void Planner::handle(const armstack_GoalPose& goal) {
-  const Eigen::Vector3d target(goal.position.x, goal.position.y, goal.position.z);
-  const auto& settings = robot_.proto.planner();
-  if (!target.allFinite() || !std::isfinite(goal.duration_s)) {
-    return reject(goal.goal_id, armstack_REASON_INVALID_GOAL,
-                  "goal position and duration must be finite numbers");
-  }
-  const double duration = goal.duration_s > 0 ? goal.duration_s : settings.default_duration_s();
-  if (duration > settings.max_duration_s()) {
-    return reject(goal.goal_id, armstack_REASON_INVALID_GOAL,
-                  fmt::format("duration {:.3f} s exceeds the planner's maximum {:.3f} s", duration,
-                              settings.max_duration_s()));
-  }
-  update_health();
-  if (!not_ready_.empty()) return reject(goal.goal_id, armstack_REASON_NOT_READY, not_ready_);
-
-  const Eigen::VectorXd q_start = joint_states_.positions();
-  const auto start = kinematics_->forward(q_start);
-  if (!start) {
-    return reject(goal.goal_id, reason_for(start.error().code),
-                  "current joint state has no valid pose: " + start.error().message);
-  }
-  Eigen::Vector3d goal_position = target;
-  if (robot_.kind == config::RobotKind::five_bar) goal_position.z() = 0.0;
-  const Eigen::Vector3d delta = goal_position - *start;
-  // The goal itself first: its error is the one a user needs to read.
-  model::CartesianState end_state;  // at rest at the goal
-  end_state.position = goal_position;
-  if (const auto end = kinematics_->inverse(end_state, q_start); !end) {
-    return reject(goal.goal_id, reason_for(end.error().code),
-                  fmt::format("goal ({:.4f}, {:.4f}, {:.4f}) m: {}", goal_position.x(),
-                              goal_position.y(), goal_position.z(), end.error().message));
-  }
-
-  // Sample the whole path and check that every point has a joint solution
-  // on a continuous branch before anything moves.
-  const trajectory::QuinticTimeLaw law(duration);
-  const auto intervals = static_cast<size_t>(std::ceil(duration / settings.sample_period_s() - 1e-9));
-  const size_t count = std::max<size_t>(intervals, 1) + 1;
-  std::vector<armstack_CartesianPoint> points(count);
-  Eigen::VectorXd q = q_start;
-  for (size_t i = 0; i < count; ++i) {
-    const double t = duration * static_cast<double>(i) / static_cast<double>(count - 1);
-    const auto s = law.at(t);
-    model::CartesianState state;
-    state.position = *start + delta * s.s;
-    state.velocity = delta * s.sd;
-    state.acceleration = delta * s.sdd;
-    if (i == count - 1) state.position = goal_position;  // exact end point, no rounding
-    const auto solution = kinematics_->inverse(state, q);
-    if (!solution) {
-      return reject(goal.goal_id, reason_for(solution.error().code),
-                    fmt::format("path point at t = {:.3f} s ({:.4f}, {:.4f}, {:.4f}) m: {}", t,
-                                state.position.x(), state.position.y(), state.position.z(),
-                                solution.error().message));
+planning::StartState Planner::start_state(int64_t& start_time_ns) {
+  start_time_ns = 0;
+  joint_states_.update();
+  if (active_ && active_->start_wall_ns != 0) {
+    const int64_t lead_ns =
+        static_cast<int64_t>(robot_.proto.planner().preempt_lead_s() * 1e9);
+    const int64_t switch_ns = dds_time() + lead_ns;
+    const double tau = static_cast<double>(switch_ns - active_->start_wall_ns) * 1e-9;
+    if (tau < active_->joints.duration()) {
+      trajectory::JointSample ref;
+      active_->joints.evaluate(tau, ref);
+      start_time_ns = switch_ns;
+      return {ref.position, ref.velocity, ref.acceleration};
     }
-    q = solution->position;
-    auto& p = points[i];
-    p.time_from_start_s = t;
-    p.position = {state.position.x(), state.position.y(), state.position.z()};
-    p.velocity = {state.velocity.x(), state.velocity.y(), state.velocity.z()};
-    p.acceleration = {state.acceleration.x(), state.acceleration.y(), state.acceleration.z()};
+    // The active plan has ended: start where it ends, at rest.
+    return planning::StartState::at_rest(active_->joints.final_position());
   }
+  return planning::StartState::at_rest(joint_states_.positions());
+}
 
-  const std::string summary =
-      fmt::format("straight line of {:.4f} m from ({:.4f}, {:.4f}, {:.4f}) in {:.3f} s, {} points",
-                  delta.norm(), start->x(), start->y(), start->z(), duration, count);
-  log_->info("goal {} accepted: {}", goal.goal_id, summary);
-  status_.publish(goal.goal_id, armstack_GOAL_ACCEPTED, armstack_REASON_NONE, summary);
+std::string Planner::start_motion(const MoveRequest& move) {
+  update_health();
+  if (!not_ready_.empty()) {
+    reject(move.id, armstack_REASON_NOT_READY, not_ready_);
+    return not_ready_;
+  }
+  int64_t start_time_ns = 0;
+  const planning::StartState start = start_state(start_time_ns);
+  planning::MotionRequest request;
+  request.start = start;
+  request.target = move.target;
+  request.motion = move.motion;
+  request.law = move.law;
+  request.duration = move.duration;
+  request.on_limit = move.on_limit;
+  const auto plan = planner_.plan(request);
+  if (!plan) {
+    reject(move.id, reason_for(plan.error().code), plan.error().message);
+    return plan.error().message;
+  }
+  log_->info("goal {} accepted: {}", move.id, plan->summary);
+  status_.publish(move.id, armstack_GOAL_ACCEPTED, armstack_REASON_NONE, plan->summary);
+  publish(move, *plan, start, start_time_ns);
+  return {};
+}
 
-  armstack_CartesianTrajectory out{};
-  out.goal_id = goal.goal_id;
-  out.goal_stamp = goal.stamp;
-  out.points._buffer = points.data();
-  out.points._length = static_cast<uint32_t>(points.size());
-  out.points._maximum = static_cast<uint32_t>(points.size());
-  out.points._release = false;
-  trajectories_.write(out);
+void Planner::publish(const MoveRequest& move, const planning::PlannedMotion& plan,
+                      const planning::StartState& start, int64_t start_time_ns) {
+  std::vector<double> times = plan.times;
+  active_ = ActivePlan{move.id, trajectory::SampledTrajectory(times, plan.q, plan.qd, plan.qdd),
+                       start_time_ns};
+  if (plan.motion == planning::Motion::lin) {
+    std::vector<armstack_CartesianPoint> points(times.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      const auto r = static_cast<Eigen::Index>(i);
+      points[i] = {times[i],
+                   {plan.p(r, 0), plan.p(r, 1), plan.p(r, 2)},
+                   {plan.v(r, 0), plan.v(r, 1), plan.v(r, 2)},
+                   {plan.a(r, 0), plan.a(r, 1), plan.a(r, 2)}};
+    }
+    std::vector<double> seed(start.q.data(), start.q.data() + start.q.size());
+    armstack_CartesianTrajectory out{};
+    out.goal_id = move.id;
+    out.goal_stamp = move.stamp;
+    out.start_time_ns = start_time_ns;
+    borrow(out.start_joints, seed);
+    borrow(out.points, points);
+    cartesian_.write(out);
+    return;
+  }
+  // PTP and stops are already in joint space: straight to the controller.
+  std::vector<double> q = row_major(plan.q), qd = row_major(plan.qd), qdd = row_major(plan.qdd);
+  armstack_JointTrajectory out{};
+  out.goal_id = move.id;
+  out.goal_stamp = move.stamp;
+  out.start_time_ns = start_time_ns;
+  out.joint_count = static_cast<uint32_t>(plan.q.cols());
+  borrow(out.time_from_start_s, times);
+  borrow(out.positions, q);
+  borrow(out.velocities, qd);
+  borrow(out.accelerations, qdd);
+  joint_.write(out);
+}
+
+void Planner::on_goal(const armstack_GoalPose& goal) {
+  if (program_) {
+    end_program(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
+                fmt::format("replaced by goal {}", goal.goal_id));
+  }
+  MoveRequest move;
+  move.id = goal.goal_id;
+  move.stamp = goal.stamp;
+  move.target = {goal.position.x, goal.position.y, goal.position.z};
+  move.motion = motion_of(goal.motion);
+  move.law = law_of(goal.time_law);
+  move.duration = goal.duration_s;
+  move.on_limit =
+      goal.mode == armstack_TRAJ_REJECT ? planning::OnLimit::reject : planning::OnLimit::stretch;
+  start_motion(move);
+}
+
+void Planner::on_cancel(const armstack_CancelRequest& cancel) {
+  const uint64_t target = program_ ? program_->id : (active_ ? active_->id : 0);
+  if (target == 0 || (cancel.goal_id != 0 && cancel.goal_id != target)) {
+    log_->info("cancel of goal {}: nothing active to stop", cancel.goal_id);
+    return;
+  }
+  int64_t start_time_ns = 0;
+  const planning::StartState start = start_state(start_time_ns);
+  const auto stop = planner_.plan_stop(start);
+  const std::string text =
+      stop ? "canceled: " + stop->summary : "canceled, but no stop could be planned: " + stop.error().message;
+  if (program_) {
+    end_program(armstack_GOAL_ABORTED, armstack_REASON_CANCELED, text);
+  } else {
+    status_.publish(target, armstack_GOAL_ABORTED, armstack_REASON_CANCELED, text);
+  }
+  log_->info("goal {} {}", target, text);
+  if (!stop) return;
+  MoveRequest move;
+  move.id = target ^ 0x5707000000000ULL;  // the stop is a motion of its own
+  move.motion = planning::Motion::ptp;
+  publish(move, *stop, start, start_time_ns);
+}
+
+void Planner::on_status(const armstack_GoalStatus& s) {
+  if (std::string_view(s.stage) != "controller") return;
+  if (active_ && s.goal_id == active_->id) {
+    if (s.state == armstack_GOAL_EXECUTING && s.trajectory_start_ns != 0) {
+      active_->start_wall_ns = s.trajectory_start_ns;
+    } else if (is_terminal(s.state)) {
+      active_.reset();
+    }
+  }
+  if (!program_ || s.goal_id != program_->step_goal) return;
+  if (s.state == armstack_GOAL_SUCCEEDED) {
+    ++program_->index;
+    advance_program();
+  } else if (is_terminal(s.state)) {
+    end_program(armstack_GOAL_ABORTED, s.reason,
+                fmt::format("step {} ({}) {}: {}", program_->index + 1,
+                            program_->steps[program_->index].label, to_string(s.state), s.text));
+  }
+}
+
+void Planner::on_gripper(const armstack_GripperState& g) {
+  if (!program_ || g.goal_id != program_->step_goal) return;
+  const auto& step = program_->steps[program_->index];
+  if (step.type != armstack_STEP_GRIPPER) return;
+  if ((step.gripper_close && g.closed) || (!step.gripper_close && g.opened)) {
+    ++program_->index;
+    advance_program();
+  }
+}
+
+void Planner::on_program(const armstack_Program& p) {
+  if (program_) {
+    end_program(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
+                fmt::format("replaced by program {}", p.program_id));
+  }
+  if (p.steps._length == 0) {
+    reject(p.program_id, armstack_REASON_BAD_PROGRAM, "program has no steps");
+    return;
+  }
+  ProgramRun run;
+  run.id = p.program_id;
+  run.name = p.name;
+  run.steps.assign(p.steps._buffer, p.steps._buffer + p.steps._length);
+  program_ = std::move(run);
+  log_->info("program {} '{}' accepted: {} steps", p.program_id, p.name, p.steps._length);
+  status_.publish(p.program_id, armstack_GOAL_ACCEPTED, armstack_REASON_NONE,
+                  fmt::format("program '{}' with {} steps", p.name, p.steps._length));
+  advance_program();
+}
+
+void Planner::advance_program() {
+  if (!program_) return;
+  ProgramRun& run = *program_;
+  run.deadline.reset();
+  if (run.index >= run.steps.size()) {
+    return end_program(armstack_GOAL_SUCCEEDED, armstack_REASON_NONE,
+                       fmt::format("all {} steps done", run.steps.size()));
+  }
+  const armstack_ProgramStep& step = run.steps[run.index];
+  run.step_goal = run.id + run.index + 1;
+  const double progress = static_cast<double>(run.index) / static_cast<double>(run.steps.size());
+  status_.publish(run.id, armstack_GOAL_EXECUTING, armstack_REASON_NONE,
+                  fmt::format("step {}/{}: {}", run.index + 1, run.steps.size(), step.label),
+                  progress);
+  switch (step.type) {
+    case armstack_STEP_MOVE: {
+      MoveRequest move;
+      move.id = run.step_goal;
+      move.target = {step.target.x, step.target.y, step.target.z};
+      move.motion = motion_of(step.motion);
+      move.law = law_of(step.time_law);
+      move.duration = step.duration_s;
+      const std::string error = start_motion(move);
+      if (!error.empty()) {
+        end_program(armstack_GOAL_ABORTED, armstack_REASON_BAD_PROGRAM,
+                    fmt::format("step {} ({}): {}", run.index + 1, step.label, error));
+      }
+      return;
+    }
+    case armstack_STEP_GRIPPER: {
+      if (gripper_commands_.matched() == 0) {
+        return end_program(armstack_GOAL_ABORTED, armstack_REASON_NOT_READY,
+                           fmt::format("step {} ({}): no gripper on this robot is running",
+                                       run.index + 1, step.label));
+      }
+      armstack_GripperCommand command{};
+      command.goal_id = run.step_goal;
+      command.close = step.gripper_close;
+      gripper_commands_.write(command);
+      run.deadline = Clock::now() + 5s;
+      return;
+    }
+    case armstack_STEP_WAIT:
+      run.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(std::max(0.0, step.duration_s)));
+      return;
+  }
+}
+
+void Planner::check_program_timers() {
+  if (!program_ || !program_->deadline || Clock::now() < *program_->deadline) return;
+  const auto& step = program_->steps[program_->index];
+  if (step.type == armstack_STEP_WAIT) {
+    ++program_->index;
+    return advance_program();
+  }
+  end_program(armstack_GOAL_ABORTED, armstack_REASON_TIMEOUT,
+              fmt::format("step {} ({}): the gripper did not finish within 5 s",
+                          program_->index + 1, step.label));
+}
+
+void Planner::end_program(armstack_GoalState state, armstack_ReasonCode reason,
+                          const std::string& text) {
+  if (!program_) return;
+  const auto level = state == armstack_GOAL_SUCCEEDED ? spdlog::level::info : spdlog::level::warn;
+  log_->log(level, "program {} '{}' {}: {}", program_->id, program_->name, to_string(state), text);
+  status_.publish(program_->id, state, reason, text, state == armstack_GOAL_SUCCEEDED ? 1.0 : 0.0);
+  program_.reset();
 }
 
 }  // namespace armstack::services

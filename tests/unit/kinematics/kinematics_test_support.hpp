@@ -27,7 +27,9 @@ inline long property_samples(long default_count = 1'000'000) {
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) : engine_(seed) {}
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(engine_);
+  }
   double angle() { return uniform(-kPi, kPi); }
   Eigen::Vector3d vec3(double lo, double hi) {
     return {uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)};
@@ -53,8 +55,12 @@ inline FiveBarGeometry random_fivebar_geometry(Rng& rng) {
                          rng.uniform(0.1, 0.5), rng.uniform(0.1, 0.4)};
 }
 
-inline std::string fmt(long v) { return std::to_string(v); }
-inline std::string fmt(int v) { return std::to_string(v); }
+inline std::string fmt(long v) {
+  return std::to_string(v);
+}
+inline std::string fmt(int v) {
+  return std::to_string(v);
+}
 inline std::string fmt(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);

@@ -207,7 +207,8 @@ TEST(Arm3REdgeCases, TargetAtTheShoulderWithEqualLinksIsSingular) {
   const Eigen::Vector3d near(0.0, 0.0, kEqualArm.d1 + 1e-6);
   auto ok = arm3r_solve_all(kEqualArm, {near});
   ASSERT_TRUE(ok) << ok.error().message;
-  for (const auto& sol : ok->solutions) EXPECT_LT((arm3r_forward(kEqualArm, sol.q) - near).norm(), 1e-12);
+  for (const auto& sol : ok->solutions)
+    EXPECT_LT((arm3r_forward(kEqualArm, sol.q) - near).norm(), 1e-12);
 }
 
 TEST(Arm3REdgeCases, BaseAxisTargetHasFreeYawAndUsesTheSeed) {
@@ -233,7 +234,8 @@ TEST(Arm3REdgeCases, BaseAxisTargetHasFreeYawAndUsesTheSeed) {
 TEST(Arm3REdgeCases, BaseAxisRatesAreDefinedOnlyWithoutVelocityAcrossTheArmPlane) {
   const Eigen::Vector3d target(0.0, 0.0, kEqualArm.d1 + 0.5);
   const double yaw = 0.7;
-  const Eigen::Vector3d u(std::cos(yaw), std::sin(yaw), 0.0), u_perp(-std::sin(yaw), std::cos(yaw), 0.0);
+  const Eigen::Vector3d u(std::cos(yaw), std::sin(yaw), 0.0),
+      u_perp(-std::sin(yaw), std::cos(yaw), 0.0);
   // Vertical velocity: fine, yaw rate 0.
   {
     Arm3RIkRequest req{target, Eigen::Vector3d(0, 0, 0.2), Eigen::Vector3d(0, 0, -0.1), yaw};
@@ -241,7 +243,9 @@ TEST(Arm3REdgeCases, BaseAxisRatesAreDefinedOnlyWithoutVelocityAcrossTheArmPlane
     ASSERT_TRUE(s) << s.error().message;
     EXPECT_EQ(s->qd[0], 0.0);
     EXPECT_LT((arm3r_jacobian(kEqualArm, s->q) * s->qd - *req.velocity).norm(), 1e-12);
-    EXPECT_LT((arm3r_forward_acceleration(kEqualArm, s->q, s->qd, s->qdd) - *req.acceleration).norm(), 1e-12);
+    EXPECT_LT(
+        (arm3r_forward_acceleration(kEqualArm, s->q, s->qd, s->qdd) - *req.acceleration).norm(),
+        1e-12);
   }
   // Horizontal velocity along the arm plane: fine (a radial rate), for both bases.
   for (Arm3RBranch b : kArm3RBranches) {
@@ -325,7 +329,8 @@ TEST(Arm3RLimits, FilteringReportsTheJoint) {
   EXPECT_EQ(s.error().code, ErrorCode::out_of_limits);
   EXPECT_EQ(s.error().joint, 1);
   EXPECT_NE(s.error().message.find("phi20"), std::string::npos);
-  EXPECT_NE(s.error().message.find("above the upper limit"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("above the upper limit"), std::string::npos)
+      << s.error().message;
 
   auto flagged = arm3r_solve_all(kArm, {target}, &lim);
   ASSERT_TRUE(flagged);

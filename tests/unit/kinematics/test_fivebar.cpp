@@ -93,8 +93,8 @@ TEST(FiveBarInverse, UnreachableReportsLegAndDistance) {
   EXPECT_EQ(s.error().joint, 0);
   EXPECT_NEAR(s.error().out_of_reach_m, std::hypot(0.4, 0.35) - 0.5, 1e-12);
   // Exactly at the reach of leg 1 (r1 = l1 + l2) positions are fine...
-  const Eigen::Vector2d E =
-      Eigen::Vector2d(kSym.l0, 0.0) + 0.5 * Eigen::Vector2d(std::cos(120 * kDeg), std::sin(120 * kDeg));
+  const Eigen::Vector2d E = Eigen::Vector2d(kSym.l0, 0.0) +
+                            0.5 * Eigen::Vector2d(std::cos(120 * kDeg), std::sin(120 * kDeg));
   auto edge = fivebar_solve(kSym, {E}, kElbowsOut);
   ASSERT_TRUE(edge) << edge.error().message;
   // ... but the rates are not (type-1: leg 1 stretched).
@@ -111,9 +111,9 @@ TEST(FiveBarInverse, UnreachableReportsLegAndDistance) {
 }
 
 TEST(FiveBarJacobians, MatchFiniteDifferencesOfTheForwardKinematics) {
-  for (const Eigen::Vector2d& q : {Eigen::Vector2d(60 * kDeg, 100 * kDeg),
-                                   Eigen::Vector2d(-20 * kDeg, 150 * kDeg),
-                                   Eigen::Vector2d(80 * kDeg, 170 * kDeg)}) {
+  for (const Eigen::Vector2d& q :
+       {Eigen::Vector2d(60 * kDeg, 100 * kDeg), Eigen::Vector2d(-20 * kDeg, 150 * kDeg),
+        Eigen::Vector2d(80 * kDeg, 170 * kDeg)}) {
     for (int kappa : {+1, -1}) {
       auto fk = fivebar_forward(kSym, q, kappa);
       ASSERT_TRUE(fk);
@@ -124,8 +124,9 @@ TEST(FiveBarJacobians, MatchFiniteDifferencesOfTheForwardKinematics) {
       for (int i = 0; i < 2; ++i) {
         Eigen::Vector2d dq = Eigen::Vector2d::Zero();
         dq[i] = h;
-        fd.col(i) = (fivebar_forward(kSym, q + dq, kappa)->xy -
-                     fivebar_forward(kSym, q - dq, kappa)->xy) / (2 * h);
+        fd.col(i) =
+            (fivebar_forward(kSym, q + dq, kappa)->xy - fivebar_forward(kSym, q - dq, kappa)->xy) /
+            (2 * h);
       }
       EXPECT_LT((analytic - fd).norm(), 1e-8) << "q " << test::str(q) << " kappa " << kappa;
       auto v = fivebar_forward_velocity(kSym, q, fk->xy, Eigen::Vector2d(0.3, -0.2));
@@ -161,8 +162,8 @@ struct Type2Pose {
 Type2Pose make_type2(bool same_side) {
   const double l0 = 0.1, l2 = 0.3, l3 = 0.25;
   const Eigen::Vector2d E(0.02, 0.3), w(std::cos(20 * kDeg), std::sin(20 * kDeg));
-  const Eigen::Vector2d P1 = E + l2 * w, P4 = same_side ? Eigen::Vector2d(E + l3 * w)
-                                                       : Eigen::Vector2d(E - l3 * w);
+  const Eigen::Vector2d P1 = E + l2 * w,
+                        P4 = same_side ? Eigen::Vector2d(E + l3 * w) : Eigen::Vector2d(E - l3 * w);
   const Eigen::Vector2d B1(l0, 0.0), B4(-l0, 0.0);
   Type2Pose t{{l0, (P1 - B1).norm(), l2, l3, (P4 - B4).norm()}, {}, E};
   t.q = {std::atan2((P1 - B1).y(), (P1 - B1).x()), std::atan2((P4 - B4).y(), (P4 - B4).x())};
@@ -190,8 +191,8 @@ TEST(FiveBarSingularities, Type2WhenTheDistalLinksAreCollinear) {
       EXPECT_EQ(s.singular, Singularity::type2);
     }
     // IK is not singular there (B is regular): rates come back.
-    auto ik = fivebar_solve(t.g, {t.E, Eigen::Vector2d(0.01, 0.02)},
-                            fivebar_mode_of(t.g, t.q, t.E));
+    auto ik =
+        fivebar_solve(t.g, {t.E, Eigen::Vector2d(0.01, 0.02)}, fivebar_mode_of(t.g, t.q, t.E));
     ASSERT_TRUE(ik) << ik.error().message;
     EXPECT_NEAR(angle_distance(ik->q[0], t.q[0]), 0.0, 1e-12);
     EXPECT_NEAR(angle_distance(ik->q[1], t.q[1]), 0.0, 1e-12);
@@ -213,10 +214,9 @@ TEST(FiveBarEdgeCases, NonFiniteInputsAreInvalid) {
     ASSERT_FALSE(all);
     EXPECT_EQ(all.error().code, ErrorCode::invalid_input);
   }
-  for (FiveBarGeometry g : {FiveBarGeometry{nan, 0.2, 0.3, 0.3, 0.2},
-                            FiveBarGeometry{0.1, 0.0, 0.3, 0.3, 0.2},
-                            FiveBarGeometry{-0.1, 0.2, 0.3, 0.3, 0.2},
-                            FiveBarGeometry{0.1, 0.2, 0.3, inf, 0.2}}) {
+  for (FiveBarGeometry g :
+       {FiveBarGeometry{nan, 0.2, 0.3, 0.3, 0.2}, FiveBarGeometry{0.1, 0.0, 0.3, 0.3, 0.2},
+        FiveBarGeometry{-0.1, 0.2, 0.3, 0.3, 0.2}, FiveBarGeometry{0.1, 0.2, 0.3, inf, 0.2}}) {
     EXPECT_THROW(g.validate(), std::invalid_argument);
     auto s = fivebar_solve(g, {E}, kElbowsOut);
     ASSERT_FALSE(s);
@@ -344,8 +344,9 @@ TEST(FiveBarPaperExamples, TrajectoryAToBInFiveSecondsRoundTripsWithConsistentRa
     EXPECT_LT((fd_v - path[i].qd).norm(), 1e-6);
     EXPECT_LT((fd_a - path[i].qdd).norm(), 1e-4);
   }
-  std::printf("five-bar A->B with l = (0.05, 0.15, 0.25, 0.25, 0.15): theta at B = (%.4f, %.4f) deg\n",
-              path.back().q[0] / kDeg, path.back().q[1] / kDeg);
+  std::printf(
+      "five-bar A->B with l = (0.05, 0.15, 0.25, 0.25, 0.15): theta at B = (%.4f, %.4f) deg\n",
+      path.back().q[0] / kDeg, path.back().q[1] / kDeg);
 }
 
 }  // namespace

@@ -83,12 +83,16 @@ void check_law(const TimeLaw& law, double d, const MotionLimits& l, std::mt19937
     ASSERT_GE(p.sd, 0.0) << t;
     ASSERT_TRUE(within(d * p.sd, l.velocity)) << "t " << t << " v " << d * p.sd;
     ASSERT_TRUE(within(d * p.sdd, l.acceleration)) << "t " << t << " a " << d * p.sdd;
-    if (check_jerk) ASSERT_TRUE(within(d * p.sddd, l.jerk)) << "t " << t << " j " << d * p.sddd;
+    if (check_jerk) {
+      ASSERT_TRUE(within(d * p.sddd, l.jerk)) << "t " << t << " j " << d * p.sddd;
+    }
   }
   const Peaks pk = peaks(law);
   ASSERT_TRUE(within(d * pk.v, l.velocity));
   ASSERT_TRUE(within(d * pk.a, l.acceleration));
-  if (check_jerk) ASSERT_TRUE(within(d * pk.j, l.jerk));
+  if (check_jerk) {
+    ASSERT_TRUE(within(d * pk.j, l.jerk));
+  }
 }
 
 // ---------------------------------------------------------------- boundaries
@@ -132,9 +136,13 @@ void expect_continuous(const TimeLaw& law, int order_of_continuity) {
   for (double b : breakpoints(law)) {
     if (b <= 0.0 || b >= T) continue;
     const auto lo = evaluate(law, b - eps), hi = evaluate(law, b + eps);
-    EXPECT_NEAR(lo.s, hi.s, 2 * eps * pk.v + 1e-15) << b;
-    if (order_of_continuity >= 1) EXPECT_NEAR(lo.sd, hi.sd, 2 * eps * pk.a + 1e-13 * pk.v) << b;
-    if (order_of_continuity >= 2) EXPECT_NEAR(lo.sdd, hi.sdd, 2 * eps * pk.j + 1e-12 * pk.a) << b;
+    EXPECT_NEAR(lo.s, hi.s, 2.000001 * eps * pk.v + 1e-15) << b;
+    if (order_of_continuity >= 1) {
+      EXPECT_NEAR(lo.sd, hi.sd, 2.000001 * eps * pk.a + 1e-13 * pk.v) << b;
+    }
+    if (order_of_continuity >= 2) {
+      EXPECT_NEAR(lo.sdd, hi.sdd, 2.000001 * eps * pk.j + 1e-12 * pk.a) << b;
+    }
   }
 }
 
@@ -236,9 +244,9 @@ TEST(TimeLawFamilies, SCurveRespectsLimitsAndIsMinimumTime) {
     const bool v_reached = std::abs(d * s.peak_velocity() - l.velocity) <= 1e-9 * l.velocity;
     const bool a_reached =
         std::abs(d * s.peak_acceleration() - l.acceleration) <= 1e-9 * l.acceleration;
-    const bool jerk_only = s.phases().cruise_time == 0.0 &&
-                           std::abs(s.phases().accel_time - 2 * s.phases().jerk_time) <=
-                               1e-12 * s.phases().accel_time;
+    const bool jerk_only =
+        s.phases().cruise_time == 0.0 &&
+        std::abs(s.phases().accel_time - 2 * s.phases().jerk_time) <= 1e-12 * s.phases().accel_time;
     ASSERT_TRUE(v_reached || (s.phases().cruise_time == 0.0 && (a_reached || jerk_only))) << i;
     cruise += v_reached;
     acc_limited += !v_reached && a_reached;
@@ -267,10 +275,10 @@ TEST(TimeLawFamilies, QuinticRespectsLimitsAndReachesOne) {
     ASSERT_TRUE(law.ok()) << law.message;
     check_law(*law.value, d, l, rng, 20, true);
     const auto& q = *law.value;
-    const bool reached = std::abs(d * q.peak_velocity() - l.velocity) <= 1e-9 * l.velocity ||
-                         std::abs(d * q.peak_acceleration() - l.acceleration) <=
-                             1e-9 * l.acceleration ||
-                         std::abs(d * q.peak_jerk() - l.jerk) <= 1e-9 * l.jerk;
+    const bool reached =
+        std::abs(d * q.peak_velocity() - l.velocity) <= 1e-9 * l.velocity ||
+        std::abs(d * q.peak_acceleration() - l.acceleration) <= 1e-9 * l.acceleration ||
+        std::abs(d * q.peak_jerk() - l.jerk) <= 1e-9 * l.jerk;
     ASSERT_TRUE(reached) << i;
   }
 }

@@ -20,9 +20,13 @@ inline MotionLimits random_limits(std::mt19937_64& rng) {
   return {log_uniform(rng, 1e-2, 1e1), log_uniform(rng, 1e-2, 1e2), log_uniform(rng, 1e-1, 1e3)};
 }
 
-inline double random_distance(std::mt19937_64& rng) { return log_uniform(rng, 1e-4, 1e2); }
+inline double random_distance(std::mt19937_64& rng) {
+  return log_uniform(rng, 1e-4, 1e2);
+}
 
 // |x| <= limit within 1e-9 relative.
-inline bool within(double x, double limit) { return std::abs(x) <= limit * (1.0 + 1e-9); }
+inline bool within(double x, double limit) {
+  return std::abs(x) <= limit * (1.0 + 1e-9);
+}
 
 }  // namespace armstack::trajectory::testing

@@ -15,7 +15,9 @@ inline double wrap_angle(double a) noexcept {
 }
 
 // |a - b| measured the short way round, in [0, pi].
-inline double angle_distance(double a, double b) noexcept { return std::abs(wrap_angle(a - b)); }
+inline double angle_distance(double a, double b) noexcept {
+  return std::abs(wrap_angle(a - b));
+}
 
 // Finds the representative angle + 2 pi k inside [lower, upper] that is nearest to
 // `reference`; returns false (leaving `angle` unchanged) if no representative fits.

@@ -74,7 +74,7 @@ struct Arm3RSolution {
 
 struct Arm3RIkRequest {
   Eigen::Vector3d position;
-  std::optional<Eigen::Vector3d> velocity = std::nullopt;  // Cartesian rates, optional
+  std::optional<Eigen::Vector3d> velocity = std::nullopt;      // Cartesian rates, optional
   std::optional<Eigen::Vector3d> acceleration = std::nullopt;  // requires velocity
   double seed_yaw = 0.0;  // used when base yaw is free (target on the base axis)
   // With rates requested, |sin(theta)| below this is reported as a stretched/folded
@@ -114,15 +114,13 @@ struct Arm3RSolveOptions {
 [[nodiscard]] double arm3r_rho(const Arm3RGeometry& geometry, const Eigen::Vector3d& q);
 // The branch label a configuration belongs to: front iff rho >= 0, sigma = -sign(theta)
 // (theta wrapped; theta = 0 counts as sigma = +1).
-[[nodiscard]] Arm3RBranch arm3r_branch_of(const Arm3RGeometry& geometry,
-                                          const Eigen::Vector3d& q);
+[[nodiscard]] Arm3RBranch arm3r_branch_of(const Arm3RGeometry& geometry, const Eigen::Vector3d& q);
 
 // ---- inverse kinematics ----
 // One branch, with rates (paper eqs 39-48) when velocity/acceleration are given.
 // With limits: out_of_limits (joint index set) when the branch violates them.
 [[nodiscard]] Expected<Arm3RSolution> arm3r_solve(const Arm3RGeometry& geometry,
-                                                  const Arm3RIkRequest& request,
-                                                  Arm3RBranch branch,
+                                                  const Arm3RIkRequest& request, Arm3RBranch branch,
                                                   const JointLimits3* limits = nullptr);
 // All four branches (order kArm3RBranches), labelled. Branches whose solve fails (e.g.
 // unreachable from the back with a1 != 0, or singular rates) are left out; an error is

@@ -29,7 +29,7 @@ struct Error {
   ErrorCode code;
   std::string message;
   double out_of_reach_m = 0.0;  // unreachable: how far the target lies outside the workspace
-  int joint = -1;               // out_of_limits: joint index; five-bar: leg (0 = theta1, 1 = theta4)
+  int joint = -1;  // out_of_limits: joint index; five-bar: leg (0 = theta1, 1 = theta4)
   Singularity singularity = Singularity::none;
 };
 
@@ -48,7 +48,7 @@ class [[nodiscard]] Expected {
  public:
   using value_type = T;
 
-  Expected(T value) : storage_(std::in_place_index<0>, std::move(value)) {}  // NOLINT
+  Expected(T value) : storage_(std::in_place_index<0>, std::move(value)) {}      // NOLINT
   Expected(Error error) : storage_(std::in_place_index<1>, std::move(error)) {}  // NOLINT
 
   [[nodiscard]] bool has_value() const noexcept { return storage_.index() == 0; }

@@ -51,7 +51,7 @@ inline constexpr FiveBarMode kFiveBarModes[4] = {{-1, +1}, {+1, -1}, {-1, -1}, {
 
 struct FiveBarIkRequest {
   Eigen::Vector2d position;
-  std::optional<Eigen::Vector2d> velocity = std::nullopt;  // Cartesian rates, optional
+  std::optional<Eigen::Vector2d> velocity = std::nullopt;      // Cartesian rates, optional
   std::optional<Eigen::Vector2d> acceleration = std::nullopt;  // requires velocity
   // With rates requested, a leg whose |sin(proximal, distal)| is below this is reported as
   // a type-1 singularity.
@@ -87,8 +87,8 @@ struct FiveBarSolveOptions {
     const FiveBarGeometry& geometry, const FiveBarIkRequest& request,
     const JointLimits2* limits = nullptr);
 [[nodiscard]] Expected<std::vector<FiveBarSolution>> fivebar_solve_all(
-    const FiveBarGeometry& geometry, const FiveBarIkRequest& request,
-    const JointLimits2* limits, const FiveBarSolveOptions& options);
+    const FiveBarGeometry& geometry, const FiveBarIkRequest& request, const JointLimits2* limits,
+    const FiveBarSolveOptions& options);
 
 // ---- forward kinematics ----
 // kappa must be +1 or -1. Errors: unreachable when the elbows are further apart than
@@ -124,10 +124,10 @@ struct FiveBarJacobians {
 
 // Labels of a configuration: its working mode and its assembly mode (sign conventions
 // above; 0 sides count as +1).
-[[nodiscard]] FiveBarMode fivebar_mode_of(const FiveBarGeometry& geometry,
-                                          const Eigen::Vector2d& q, const Eigen::Vector2d& E);
-[[nodiscard]] int fivebar_assembly_mode(const FiveBarGeometry& geometry,
-                                        const Eigen::Vector2d& q, const Eigen::Vector2d& E);
+[[nodiscard]] FiveBarMode fivebar_mode_of(const FiveBarGeometry& geometry, const Eigen::Vector2d& q,
+                                          const Eigen::Vector2d& E);
+[[nodiscard]] int fivebar_assembly_mode(const FiveBarGeometry& geometry, const Eigen::Vector2d& q,
+                                        const Eigen::Vector2d& E);
 // Elbow positions P1, P4 (columns 0 and 1).
 [[nodiscard]] Eigen::Matrix2d fivebar_elbows(const FiveBarGeometry& geometry,
                                              const Eigen::Vector2d& q);

@@ -31,6 +31,10 @@ class RobotKinematics {
   // within the config's joint limits.
   [[nodiscard]] virtual kinematics::Expected<JointState> inverse(
       const CartesianState& target, const Eigen::VectorXd& current) const = 0;
+  // End-effector position, velocity and acceleration of a moving joint state
+  // (J qd and J qdd + Jdot qd).
+  [[nodiscard]] virtual kinematics::Expected<CartesianState> forward_state(
+      const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd) const = 0;
   // Every solution, labelled, with the config's joint limits flagged.
   [[nodiscard]] virtual kinematics::Expected<IkAnswer> solve_all(const IkQuery& query) const = 0;
 };

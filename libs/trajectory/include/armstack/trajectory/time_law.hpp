@@ -129,7 +129,6 @@ enum class LawFamily { quintic, trapezoidal, s_curve };
 [[nodiscard]] PlanResult<TimeLaw> plan_fastest(LawFamily family, double distance,
                                                const MotionLimits& limits);
 [[nodiscard]] PlanResult<TimeLaw> plan_with_duration(LawFamily family, double distance,
-                                                     const MotionLimits& limits,
-                                                     double duration_s);
+                                                     const MotionLimits& limits, double duration_s);
 
 }  // namespace armstack::trajectory

@@ -1,12 +1,18 @@
 #pragma once
-// Goal pose -> straight-line Cartesian path with a quintic time law.
+// Goals and robot programs in, planned motions out. LIN moves go to the ik
+// service as Cartesian trajectories; PTP moves and controlled stops go to
+// the controller as joint trajectories. A new goal takes over from the
+// reference the controller follows at that instant (continuous velocity).
+#include <chrono>
 #include <memory>
+#include <optional>
 
-#include "armstack/model/robot_kinematics.hpp"
+#include "armstack/planning/motion_planner.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/service.hpp"
 #include "armstack/services/goal_status.hpp"
 #include "armstack/services/joint_state_cache.hpp"
+#include "armstack/trajectory/sampled.hpp"
 
 namespace armstack::services {
 
@@ -17,20 +23,66 @@ class Planner final : public runtime::Service {
   void run(const runtime::StopSource& stop) override;
 
  private:
+  // What the controller is (or is about to be) tracking.
+  struct ActivePlan {
+    uint64_t id = 0;
+    trajectory::SampledTrajectory joints;
+    int64_t start_wall_ns = 0;  // 0 until the controller reports it started
+  };
+  struct MoveRequest {
+    uint64_t id = 0;
+    armstack_Stamp stamp{};
+    Eigen::Vector3d target = Eigen::Vector3d::Zero();
+    planning::Motion motion = planning::Motion::lin;
+    planning::Law law = planning::Law::quintic;
+    double duration = 0;
+    planning::OnLimit on_limit = planning::OnLimit::stretch;
+  };
+  struct ProgramRun {
+    uint64_t id = 0;
+    std::string name;
+    std::vector<armstack_ProgramStep> steps;
+    size_t index = 0;
+    uint64_t step_goal = 0;  // id of the current step's motion or gripper command
+    std::optional<std::chrono::steady_clock::time_point> deadline;  // wait step / gripper timeout
+  };
+
   void update_health();
-  void handle(const armstack_GoalPose& goal);
-  void reject(uint64_t goal_id, armstack_ReasonCode reason, const std::string& text);
+  void on_goal(const armstack_GoalPose& goal);
+  void on_cancel(const armstack_CancelRequest& cancel);
+  void on_program(const armstack_Program& program);
+  void on_status(const armstack_GoalStatus& status);
+  void on_gripper(const armstack_GripperState& state);
+  // Plans and publishes; publishes ACCEPTED or REJECTED. Returns the error text, empty on success.
+  std::string start_motion(const MoveRequest& move);
+  // Where the next motion starts: the controller's reference `lead` from now
+  // when a plan is running, else the measured joints at rest.
+  planning::StartState start_state(int64_t& start_time_ns);
+  void publish(const MoveRequest& move, const planning::PlannedMotion& plan,
+               const planning::StartState& start, int64_t start_time_ns);
+  void reject(uint64_t id, armstack_ReasonCode reason, const std::string& text);
+  void advance_program();
+  void end_program(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
+  void check_program_timers();
 
   const config::RobotConfig& robot_;
   std::shared_ptr<spdlog::logger> log_;
-  std::unique_ptr<model::RobotKinematics> kinematics_;
+  planning::MotionPlanner planner_;
   const dds::Participant& participant_;
   dds::Reader<armstack_GoalPose> goals_;
-  dds::Writer<armstack_CartesianTrajectory> trajectories_;
+  dds::Reader<armstack_CancelRequest> cancels_;
+  dds::Reader<armstack_Program> programs_;
+  dds::Reader<armstack_GoalStatus> statuses_;
+  dds::Reader<armstack_GripperState> gripper_states_;
+  dds::Writer<armstack_CartesianTrajectory> cartesian_;
+  dds::Writer<armstack_JointTrajectory> joint_;
+  dds::Writer<armstack_GripperCommand> gripper_commands_;
   GoalStatusWriter status_;
   JointStateCache joint_states_;
   runtime::HealthMonitor downstream_;
   std::string not_ready_;  // why goals cannot be served now; empty when ready
+  std::optional<ActivePlan> active_;
+  std::optional<ProgramRun> program_;
 };
 
 }  // namespace armstack::services
