@@ -1,4 +1,4 @@
-add_executable(armstack armstack/main.cpp armstack/goal_command.cpp armstack/kinematics_commands.cpp
+add_executable(armstack armstack/main.cpp armstack/planner_commands.cpp armstack/kinematics_commands.cpp
   armstack/common.cpp)
 target_link_libraries(armstack PRIVATE armstack::service_common CLI11::CLI11
   nlohmann_json::nlohmann_json)

@@ -3,18 +3,22 @@
 set(proto_dir ${CMAKE_CURRENT_SOURCE_DIR}/proto)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${gen_dir})
-add_custom_command(
-  OUTPUT ${gen_dir}/armstack/config/robot.pb.cc ${gen_dir}/armstack/config/robot.pb.h
-  COMMAND protobuf::protoc --cpp_out=${gen_dir} -I ${proto_dir} ${proto_dir}/armstack/config/robot.proto
-  DEPENDS ${proto_dir}/armstack/config/robot.proto protobuf::protoc
-  COMMENT "protoc robot.proto")
-add_library(armstack_config_proto STATIC ${gen_dir}/armstack/config/robot.pb.cc)
+set(proto_sources)
+foreach(schema robot program)
+  add_custom_command(
+    OUTPUT ${gen_dir}/armstack/config/${schema}.pb.cc ${gen_dir}/armstack/config/${schema}.pb.h
+    COMMAND protobuf::protoc --cpp_out=${gen_dir} -I ${proto_dir} ${proto_dir}/armstack/config/${schema}.proto
+    DEPENDS ${proto_dir}/armstack/config/${schema}.proto protobuf::protoc
+    COMMENT "protoc ${schema}.proto")
+  list(APPEND proto_sources ${gen_dir}/armstack/config/${schema}.pb.cc)
+endforeach()
+add_library(armstack_config_proto STATIC ${proto_sources})
 target_include_directories(armstack_config_proto PUBLIC ${gen_dir})
 target_link_libraries(armstack_config_proto PUBLIC protobuf::libprotobuf)
 set_target_properties(armstack_config_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 armstack_add_library(NAME config
-  SOURCES src/text_format.cpp src/robot.cpp
+  SOURCES src/text_format.cpp src/robot.cpp src/program.cpp
   DEPS armstack_config_proto armstack::kinematics armstack::plant armstack::control)
 target_compile_definitions(armstack_config PRIVATE
   ARMSTACK_SOURCE_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/deploy/robots")

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
     runs[sub] = factory(*sub);
   };
   add("goal", "send a goal pose and optionally follow it to the end", armstack::cli::add_goal_command);
+  add("cancel", "stop the active goal or program with a controlled stop",
+      armstack::cli::add_cancel_command);
+  add("program", "robot programs (teach-style point lists)", armstack::cli::add_program_command);
   add("ik", "inverse kinematics: every solution of a target", armstack::cli::add_ik_command);
   add("fk", "forward kinematics of a joint configuration", armstack::cli::add_fk_command);
   try {
@@ -25,7 +28,7 @@ int main(int argc, char** argv) {
   }
   try {
     for (auto& [sub, run] : runs) {
-      if (sub->parsed()) return run();
+      if (*sub) return run();
     }
   } catch (const CLI::ValidationError& e) {
     std::cerr << "armstack: " << e.what() << "\n";

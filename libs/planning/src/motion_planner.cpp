@@ -225,7 +225,9 @@ kinematics::Expected<PlannedMotion> MotionPlanner::sample(const MotionRequest& r
         const Eigen::Vector3d delta = request.target - start.position;
         c = {start.position + delta * s.s, delta * s.sd, delta * s.sdd};
       }
-      if (i == intervals) c.position = request.target;  // exact end point, no rounding
+      if (i == intervals) {  // exactly at the goal and at rest (a trapezoid ends at -a_max)
+        c = {request.target, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+      }
       const auto solution = kinematics_->inverse(c, q);
       if (!solution) {
         Error e = solution.error();
@@ -255,7 +257,11 @@ kinematics::Expected<PlannedMotion> MotionPlanner::sample(const MotionRequest& r
           xdd[j] = delta[j] * s.sdd;
         }
       }
-      if (i == intervals) x = q_target;
+      if (i == intervals) {  // exactly at the target and at rest
+        x = q_target;
+        xd.setZero();
+        xdd.setZero();
+      }
       const auto c = kinematics_->forward_state(x, xd, xdd);
       if (!c) {
         Error e = c.error();

@@ -44,10 +44,10 @@ void SampledTrajectory::evaluate(double t, JointSample& out) const {
     out.acceleration = accelerations_.row(row).transpose();
     return;
   }
-  if (t >= times_.back()) {
+  if (t >= times_.back()) {  // ended: hold the last position at rest
     out.position = positions_.row(last).transpose();
-    out.velocity = velocities_.row(last).transpose();
-    out.acceleration = accelerations_.row(last).transpose();
+    out.velocity = Eigen::VectorXd::Zero(positions_.cols());
+    out.acceleration = Eigen::VectorXd::Zero(positions_.cols());
     return;
   }
   // Find interval [i, i+1] containing t, starting from the last one used.

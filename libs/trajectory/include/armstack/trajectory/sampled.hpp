@@ -20,8 +20,9 @@ class SampledTrajectory {
   SampledTrajectory(std::vector<double> times, Eigen::MatrixXd positions,
                     Eigen::MatrixXd velocities, Eigen::MatrixXd accelerations);
 
-  // State at time t (clamped to [0, duration]; after the end: last position,
-  // zero velocity and acceleration if the last sample has them).
+  // State at time t: before 0 the first sample; from the end on the last
+  // position at rest (zero velocity and acceleration), so a controller
+  // holding there feeds nothing forward.
   void evaluate(double t, JointSample& out) const;
   [[nodiscard]] double duration() const { return times_.empty() ? 0.0 : times_.back(); }
   [[nodiscard]] bool empty() const { return times_.empty(); }
