@@ -30,8 +30,10 @@ class Pipeline : public ::testing::Test {
     env_ = {{"ARMSTACK_DOMAIN", std::to_string(domain_.id())}};
     const std::string logs = std::string(ARMSTACK_TEST_LOCK_DIR) + "/../test-logs/" +
                              ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    for (const char* service : {"armstack_motor_driver", "armstack_controller", "armstack_ik",
-                                "armstack_planner"}) {
+    std::vector<std::string> services{"armstack_motor_driver", "armstack_controller",
+                                      "armstack_ik", "armstack_planner"};
+    if (robot_.proto.has_gripper()) services.emplace_back("armstack_gripper");
+    for (const std::string& service : services) {
       processes_.emplace_back(
           std::vector<std::string>{testing::bin(service), "--robot", config_path_, "--domain",
                                    std::to_string(domain_.id())},
@@ -64,12 +66,18 @@ class Pipeline : public ::testing::Test {
     return text;
   }
 
-  testing::CommandResult goal(double x, double y, double z, double duration) {
-    return testing::run_command(
-        {testing::bin("armstack"), "goal", "--robot", config_path_, "--domain",
-         std::to_string(domain_.id()), "--xyz", std::to_string(x), std::to_string(y),
-         std::to_string(z), "--duration", std::to_string(duration), "--wait", "--json"},
-        env_, 60s);
+  testing::CommandResult goal(double x, double y, double z, double duration,
+                              std::vector<std::string> extra = {"--wait"}) {
+    return cli({"goal", "--robot", config_path_, "--xyz", std::to_string(x), std::to_string(y),
+                std::to_string(z), "--duration", std::to_string(duration), "--json"},
+               extra);
+  }
+
+  testing::CommandResult cli(std::vector<std::string> args, const std::vector<std::string>& extra = {}) {
+    args.insert(args.begin(), testing::bin("armstack"));
+    args.insert(args.end(), {"--domain", std::to_string(domain_.id())});
+    args.insert(args.end(), extra.begin(), extra.end());
+    return testing::run_command(args, env_, 90s);
   }
 
   // Latest joint positions after `samples` more state updates of every joint.
