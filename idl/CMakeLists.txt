@@ -1,7 +1,9 @@
 # idlc emits C; idlc_generate() gives an INTERFACE target whose .c would be
-# recompiled by every consumer, so wrap it once in a static library.
+# recompiled by every consumer, so compile it here once (PRIVATE) and pass
+# on only the generated header's directory and ddsc.
 idlc_generate(TARGET armstack_idl_gen FILES armstack.idl DEFAULT_EXTENSIBILITY final)
 add_library(armstack_topics STATIC)
-target_link_libraries(armstack_topics PUBLIC armstack_idl_gen CycloneDDS::ddsc)
+target_link_libraries(armstack_topics PRIVATE armstack_idl_gen PUBLIC CycloneDDS::ddsc)
+target_include_directories(armstack_topics PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 set_target_properties(armstack_topics PROPERTIES LINKER_LANGUAGE C POSITION_INDEPENDENT_CODE ON)
 add_library(armstack::topics ALIAS armstack_topics)

@@ -2,7 +2,7 @@ armstack_add_gtest(NAME test_integration_goal SOURCES test_goal_pipeline.cpp
   DEPS armstack::test_support nlohmann_json::nlohmann_json
   LABELS integration TIMEOUT 120)
 # The services and the CLI must be built before these tests run.
-add_dependencies(test_integration_goal armstack armstack_planner armstack_ik armstack_controller armstack_gripper
+add_dependencies(test_integration_goal armstack armstack_planner armstack_ik armstack_controller armstack_gripper armstack_allinone
   armstack_motor_driver)
 
 armstack_add_gtest(NAME test_integration_cli SOURCES test_cli.cpp

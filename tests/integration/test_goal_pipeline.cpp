@@ -22,8 +22,9 @@ using testing::Process;
 
 class Pipeline : public ::testing::Test {
  protected:
-  explicit Pipeline(const std::string& robot_file)
-      : config_path_(testing::source_path("deploy/robots/" + robot_file)) {}
+  explicit Pipeline(const std::string& robot_file, bool all_in_one = false)
+      : config_path_(testing::source_path("deploy/robots/" + robot_file)),
+        all_in_one_(all_in_one) {}
 
   void SetUp() override {
     robot_ = config::load_robot(config_path_);
@@ -33,6 +34,7 @@ class Pipeline : public ::testing::Test {
     std::vector<std::string> services{"armstack_motor_driver", "armstack_controller",
                                       "armstack_ik", "armstack_planner"};
     if (robot_.proto.has_gripper()) services.emplace_back("armstack_gripper");
+    if (all_in_one_) services = {"armstack_allinone"};
     for (const std::string& service : services) {
       processes_.emplace_back(
           std::vector<std::string>{testing::bin(service), "--robot", config_path_, "--domain",
@@ -82,7 +84,12 @@ class Pipeline : public ::testing::Test {
 
   // Latest joint positions after `samples` more state updates of every joint.
   Eigen::VectorXd positions_after(int samples) {
+    const auto deadline = std::chrono::steady_clock::now() + 30s;
     for (int taken = 0; taken < samples;) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        ADD_FAILURE() << "joint states stopped arriving";
+        break;
+      }
       states_->reader().wait_for_writers(1, 1s);
       const size_t n = states_->update();
       taken += static_cast<int>(n);
@@ -93,6 +100,7 @@ class Pipeline : public ::testing::Test {
 
   testing::TestDomain domain_;
   std::string config_path_;
+  bool all_in_one_;
   config::RobotConfig robot_;
   std::map<std::string, std::string> env_;
   std::vector<Process> processes_;
@@ -104,6 +112,21 @@ class GoalPipeline : public Pipeline {
  protected:
   GoalPipeline() : Pipeline("arm3r.pbtxt") {}
 };
+
+// The same service classes hosted in one process, one participant.
+class AllInOnePipeline : public Pipeline {
+ protected:
+  AllInOnePipeline() : Pipeline("arm3r.pbtxt", true) {}
+};
+
+TEST_F(AllInOnePipeline, ReachesGoalWithinOneMillimetre) {
+  const Eigen::Vector3d target(0.3, -0.2, 0.6);
+  const auto result = goal(target.x(), target.y(), target.z(), 1.0);
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err << logs_text();
+  EXPECT_EQ(nlohmann::json::parse(result.out)["state"], "succeeded");
+  const auto reached = model::make_kinematics(robot_)->forward(positions_after(30));
+  EXPECT_LT((*reached - target).norm(), 1e-3);
+}
 
 class FiveBarPipeline : public Pipeline {
  protected:

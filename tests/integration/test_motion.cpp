@@ -116,7 +116,12 @@ class Motion : public ::testing::Test {
   }
 
   Eigen::VectorXd positions_after(int samples) {
+    const auto deadline = std::chrono::steady_clock::now() + 30s;
     for (int taken = 0; taken < samples;) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        ADD_FAILURE() << "joint states stopped arriving";
+        break;
+      }
       const size_t n = states_->update();
       taken += static_cast<int>(n);
       if (n == 0) std::this_thread::sleep_for(1ms);
@@ -130,6 +135,9 @@ class Motion : public ::testing::Test {
     double worst = 0;
     for (uint32_t j = 0; j < 3; ++j) {
       const auto commands = recorder_->joint(j);
+      // At 1 kHz a multi-second run records thousands; an empty record would
+      // make the continuity check pass by itself.
+      EXPECT_GT(commands.size(), 1000u) << "joint " << j;
       for (size_t i = 1; i < commands.size(); ++i) {
         worst = std::max(worst, std::abs(commands[i].reference_velocity -
                                          commands[i - 1].reference_velocity));
@@ -186,6 +194,7 @@ TEST_F(Motion, CancelBringsTheArmToAControlledStop) {
   const Eigen::VectorXd stopped = positions_after(6000);
   EXPECT_LT(states_->velocities().cwiseAbs().maxCoeff(), 0.01);
   const auto reached = model::make_kinematics(robot_)->forward(stopped);
+  ASSERT_TRUE(reached.has_value());
   EXPECT_GT((*reached - Eigen::Vector3d(-0.2, 0.45, 0.5)).norm(), 0.05);
   EXPECT_LT(largest_velocity_step(), 0.03);
 }
@@ -198,6 +207,7 @@ TEST_F(Motion, PickAndPlaceProgramRunsEndToEnd) {
   EXPECT_EQ(j["state"], "succeeded");
   // It ends at P1.
   const auto reached = model::make_kinematics(robot_)->forward(positions_after(30));
+  ASSERT_TRUE(reached.has_value());
   EXPECT_LT((*reached - Eigen::Vector3d(0.45, 0.0, 0.55)).norm(), 1e-3);
 }
 

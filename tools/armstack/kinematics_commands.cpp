@@ -151,13 +151,19 @@ kinematics::Expected<model::IkAnswer> ask_ik_service(const IkOptions& o, const G
   }
   const uint64_t id = std::random_device{}() | 1u;
   armstack_IkRequest request = services::to_request(id, query);
-  requests.write(request);
   dds::WaitSet waitset(*participant);
   waitset.attach(replies.condition(), 1);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   std::optional<kinematics::Expected<model::IkAnswer>> answer;
+  auto next_send = std::chrono::steady_clock::now();
   while (!answer && std::chrono::steady_clock::now() < deadline) {
-    waitset.wait(std::chrono::milliseconds(100));
+    // The service's reply writer may match our reader a moment after our
+    // request writer matched its reader: ask again until it answers.
+    if (std::chrono::steady_clock::now() >= next_send) {
+      requests.write(request);
+      next_send += std::chrono::milliseconds(200);
+    }
+    waitset.wait(std::chrono::milliseconds(50));
     replies.take_each([&](const armstack_IkReply& r, const dds_sample_info_t&) {
       if (r.request_id == id) answer = services::from_reply(r, g.five_bar.has_value());
     });

@@ -238,7 +238,14 @@ int run_cancel(const CancelOptions& o) {
   dds::Writer<armstack_CancelRequest> cancels(session.participant(),
                                               topics::name(session.name(), topics::kCancel),
                                               dds::profile("command"));
-  if (!session.wait_until_ready(cancels, o.timeout)) return kTimeout;
+  // A cancel matters most when something is wrong downstream: it needs only
+  // the planner to listen, not the whole chain to be ready.
+  if (!cancels.wait_for_readers(1, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::duration<double>(o.timeout)))) {
+    std::cerr << "armstack cancel: no planner for robot '" << session.name() << "' on domain "
+              << o.bus.domain << " within " << o.timeout << " s\n";
+    return kTimeout;
+  }
   armstack_CancelRequest cancel{};
   cancel.goal_id = o.goal_id;
   cancels.write(cancel);

@@ -283,15 +283,16 @@ Violation MotionPlanner::check(const PlannedMotion& m, bool cartesian) const {
   Violation worst;
   const auto consider = [&](Violation::Kind kind, int joint, double value, double limit, double t,
                             bool squared) {
-    if (!(value > limit * (1 + 1e-9))) return;
-    const double ratio = squared ? std::sqrt(value / limit) : value / limit;
+    if (value <= limit * (1 + 1e-9)) return;  // NaN falls through: it is a violation
+    double ratio = squared ? std::sqrt(value / limit) : value / limit;
+    if (!std::isfinite(ratio)) ratio = kInf;
     if (ratio > worst.ratio) worst = {kind, joint, value, limit, t, ratio};
   };
   for (Eigen::Index i = 0; i < m.q.rows(); ++i) {
     const double t = m.times[static_cast<size_t>(i)];
     for (Eigen::Index j = 0; j < m.q.cols(); ++j) {
       const double q = m.q(i, j);
-      if (q < q_min_[j] - 1e-9 || q > q_max_[j] + 1e-9) {
+      if (!(q >= q_min_[j] - 1e-9 && q <= q_max_[j] + 1e-9)) {  // NaN included
         return {Violation::joint_position, static_cast<int>(j), q, 0, t, kInf};
       }
       consider(Violation::joint_velocity, static_cast<int>(j), std::abs(m.qd(i, j)), qd_max_[j], t,
@@ -341,6 +342,9 @@ kinematics::Expected<PlannedMotion> MotionPlanner::plan(const MotionRequest& req
 
   // The fastest move: from rest the time law stretches the shortest
   // duration up to its own minimum; from a moving reference start from a guess.
+  if (req.duration > 0 && req.duration < 2 * sample_period_) {
+    req.duration = 2 * sample_period_;  // shorter than two samples cannot be tracked
+  }
   double duration = req.duration > 0 ? req.duration
                     : req.start.moving() ? fastest_guess(req, *start, q_target)
                                          : 2 * sample_period_;
@@ -366,6 +370,9 @@ kinematics::Expected<PlannedMotion> MotionPlanner::plan(const MotionRequest& req
     }
     if (v.kind == Violation::joint_position) {
       return Error{ErrorCode::out_of_limits, v.describe(robot_), 0.0, v.joint};
+    }
+    if (!std::isfinite(v.ratio)) {
+      return Error{ErrorCode::invalid_input, "the planned motion is not finite: " + v.describe(robot_)};
     }
     if (req.duration > 0 && req.on_limit == OnLimit::reject) {
       return Error{ErrorCode::out_of_limits,

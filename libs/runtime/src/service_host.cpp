@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
@@ -40,7 +41,7 @@ std::string read_dds_config(const std::string& path) {
 }  // namespace
 
 int run_services_main(int argc, char** argv, const std::string& program,
-                      const std::vector<ServiceEntry>& services) {
+                      const std::vector<ServiceEntry>& available, bool selectable) {
   CLI::App app("armstack " + program + ": runs the " + program +
                " service until SIGINT or SIGTERM");
   std::string robot_arg;
@@ -58,6 +59,15 @@ int run_services_main(int argc, char** argv, const std::string& program,
       ->delimiter(',');
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  std::vector<std::string> selected;
+  if (selectable) {
+    std::vector<std::string> names;
+    for (const auto& e : available) names.push_back(e.name);
+    app.add_option("--services", selected,
+                   "services to host in this process (default: every one that applies)")
+        ->delimiter(',')
+        ->check(CLI::IsMember(names));
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -70,6 +80,7 @@ int run_services_main(int argc, char** argv, const std::string& program,
   StopSource stop;
   SignalStopper signals(stop);
 
+  std::vector<ServiceEntry> services;
   std::unique_ptr<config::RobotConfig> robot;
   std::unique_ptr<dds::Participant> participant;
   std::vector<std::unique_ptr<Service>> instances;
@@ -85,12 +96,21 @@ int run_services_main(int argc, char** argv, const std::string& program,
     if (joints.empty()) {
       for (uint32_t j = 0; j < robot->joint_count(); ++j) joints.push_back(j);
     }
+    for (const auto& entry : available) {
+      const bool chosen = selected.empty()
+                              ? (!entry.applies || entry.applies(*robot))
+                              : std::find(selected.begin(), selected.end(), entry.name) != selected.end();
+      if (chosen) services.push_back(entry);
+    }
     const dds::DomainOptions domain_options{domain, read_dds_config(dds_config_path)};
     participant = std::make_unique<dds::Participant>(domain_options);
     std::string joint_list;
     for (uint32_t j : joints) joint_list += (joint_list.empty() ? "" : ",") + std::to_string(j);
-    log->info("starting: robot {} ({}), domain {}, DDS config: {}, joints {}", robot->name(),
-              robot->path.string(), domain, dds::describe_domain_config(domain_options), joint_list);
+    std::string service_list;
+    for (const auto& e : services) service_list += (service_list.empty() ? "" : ",") + e.name;
+    log->info("starting {}: robot {} ({}), domain {}, DDS config: {}, joints {}", service_list,
+              robot->name(), robot->path.string(), domain,
+              dds::describe_domain_config(domain_options), joint_list);
     for (const auto& entry : services) {
       ServiceContext context{*participant, *robot,
                              services.size() == 1 ? log : make_logger(entry.name), joints};
@@ -104,6 +124,13 @@ int run_services_main(int argc, char** argv, const std::string& program,
     return 1;
   }
 
+  std::unique_ptr<HealthPublisher> health;
+  try {
+    health = std::make_unique<HealthPublisher>(*participant, robot->name());
+  } catch (const std::exception& e) {
+    log->error("cannot publish health: {}", e.what());
+    return 1;
+  }
   std::atomic<bool> failed{false};
   std::vector<std::thread> threads;
   threads.reserve(instances.size());
@@ -119,17 +146,23 @@ int run_services_main(int argc, char** argv, const std::string& program,
     });
   }
 
-  // Health of every hosted service at 10 Hz until stopped.
-  HealthPublisher health(*participant, robot->name());
-  while (!stop.wait_for(std::chrono::milliseconds(100))) {
-    for (auto& service : instances) {
-      health.publish(std::string(service->name()), service->health().snapshot());
+  // Health of every hosted service at 10 Hz until stopped. A failure here
+  // stops the services; it never leaves their threads running.
+  try {
+    while (!stop.wait_for(std::chrono::milliseconds(100))) {
+      for (auto& service : instances) {
+        health->publish(std::string(service->name()), service->health().snapshot());
+      }
     }
-  }
-  for (auto& service : instances) {
-    HealthStatus::Snapshot last = service->health().snapshot();
-    last.state = ServiceState::stopping;
-    health.publish(std::string(service->name()), last);
+    for (auto& service : instances) {
+      HealthStatus::Snapshot last = service->health().snapshot();
+      last.state = ServiceState::stopping;
+      health->publish(std::string(service->name()), last);
+    }
+  } catch (const std::exception& e) {
+    log->error("health publishing failed: {}", e.what());
+    failed.store(true);
+    stop.request_stop();
   }
   for (auto& t : threads) t.join();
   if (signals.received() != 0) log->info("stopped by signal {}", signals.received());

@@ -52,6 +52,10 @@ SignalStopper::~SignalStopper() {
   pthread_kill(thread->native_handle(), SIGUSR1);
   thread->join();
   delete thread;
+  // Unblock what the constructor blocked, so the thread that made us (and
+  // the threads it makes later) get SIGINT/SIGTERM again.
+  sigset_t set = stop_signals();
+  pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
 }
 
 }  // namespace armstack::runtime

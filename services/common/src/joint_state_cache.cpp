@@ -1,5 +1,7 @@
 #include "armstack/services/joint_state_cache.hpp"
 
+#include <cmath>
+
 #include "armstack/runtime/topics.hpp"
 
 namespace armstack::services {
@@ -16,6 +18,7 @@ size_t JointStateCache::update() {
   const auto now = std::chrono::steady_clock::now();
   return reader_.take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
     if (s.joint >= received_.size()) return;  // another robot's joint count: ignore
+    if (!std::isfinite(s.position_rad) || !std::isfinite(s.velocity)) return;  // never trust NaN
     positions_[s.joint] = s.position_rad;
     velocities_[s.joint] = s.velocity;
     received_[s.joint] = now;

@@ -77,6 +77,20 @@ void Controller::take_trajectories(Clock::time_point now) {
                       "malformed joint trajectory");
       return;
     }
+    // LIN plans come through the ik, PTP plans and stops straight from the
+    // planner: a plan overtaken by a newer one must not replace it.
+    if (t.plan_seq != 0 && t.plan_seq < newest_plan_) {
+      log_->warn("goal {}: plan {} arrived after plan {}, dropped", t.goal_id, t.plan_seq,
+                 newest_plan_);
+      return;
+    }
+    const int64_t wall_now = dds_time();
+    if (t.start_time_ns != 0 &&
+        (t.start_time_ns < wall_now - 1'000'000'000 || t.start_time_ns > wall_now + 10'000'000'000)) {
+      status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
+                      "trajectory start time is not within [now - 1 s, now + 10 s] (clocks?)");
+      return;
+    }
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     const auto rows = static_cast<Eigen::Index>(points);
     const auto cols = static_cast<Eigen::Index>(dof);
@@ -90,12 +104,16 @@ void Controller::take_trajectories(Clock::time_point now) {
       // reference) is on the shared wall clock; track on the steady one.
       auto start = now;
       if (t.start_time_ns != 0) {
-        start += std::chrono::nanoseconds(t.start_time_ns - dds_time());
+        start += std::chrono::nanoseconds(t.start_time_ns - wall_now);
         if (start < now) {
           log_->warn("goal {}: trajectory arrived {:.1f} ms after its start time", t.goal_id,
                      seconds(now - start) * 1e3);
         }
       }
+      if (!std::isfinite(trajectory.duration()) || trajectory.duration() > 3600.0) {
+        throw std::invalid_argument("duration must be finite and at most an hour");
+      }
+      newest_plan_ = std::max(newest_plan_, t.plan_seq);
       if (pending_) {
         status_.publish(pending_->id, armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
                         fmt::format("replaced by goal {} before it started", t.goal_id));
@@ -203,6 +221,11 @@ void Controller::run(const runtime::StopSource& stop) {
       // No feedback: command nothing, so the drivers' watchdogs brake.
       if (goal_) {
         finish(armstack_GOAL_ABORTED, armstack_REASON_NOT_READY, "joint states stopped arriving");
+      }
+      if (pending_) {
+        status_.publish(pending_->id, armstack_GOAL_ABORTED, armstack_REASON_NOT_READY,
+                        "joint states stopped arriving before it started");
+        pending_.reset();
       }
       holding_started_ = false;
       continue;

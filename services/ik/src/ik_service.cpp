@@ -115,6 +115,7 @@ void IkService::convert(const armstack_CartesianTrajectory& trajectory) {
   out.goal_id = trajectory.goal_id;
   out.goal_stamp = trajectory.goal_stamp;
   out.start_time_ns = trajectory.start_time_ns;
+  out.plan_seq = trajectory.plan_seq;
   out.joint_count = static_cast<uint32_t>(dof);
   borrow(out.time_from_start_s, times);
   borrow(out.positions, positions);

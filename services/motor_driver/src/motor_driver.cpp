@@ -1,5 +1,7 @@
 #include "armstack/services/motor_driver.hpp"
 
+#include <cmath>
+
 #include "armstack/runtime/fixed_rate_loop.hpp"
 #include "armstack/runtime/topics.hpp"
 
@@ -40,6 +42,10 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
 void MotorDriver::take_commands(Clock::time_point now) {
   commands_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {
     if (c.joint >= slot_of_joint_.size() || slot_of_joint_[c.joint] < 0) return;
+    if (!std::isfinite(c.torque_nm)) {
+      log_->warn("joint {}: non-finite torque command ignored", c.joint);
+      return;
+    }
     Joint& joint = joints_[static_cast<size_t>(slot_of_joint_[c.joint])];
     joint.torque_command = c.brake ? 0.0 : c.torque_nm;
     joint.command_received = c.brake ? Clock::time_point{} : now;

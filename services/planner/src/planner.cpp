@@ -2,6 +2,7 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "armstack/runtime/topics.hpp"
@@ -75,6 +76,17 @@ Planner::Planner(const runtime::ServiceContext& context)
              p.preempt_lead_s());
 }
 
+template <class Fn>
+void Planner::guarded(uint64_t id, const char* what, Fn&& fn) {
+  try {
+    fn();
+  } catch (const std::exception& e) {
+    log_->error("{} {}: {}", what, id, e.what());
+    status_.publish(id, armstack_GOAL_REJECTED, armstack_REASON_INTERNAL,
+                    std::string("planner error: ") + e.what());
+  }
+}
+
 void Planner::update_health() {
   joint_states_.update();
   downstream_.update();
@@ -85,6 +97,8 @@ void Planner::update_health() {
     why = "waiting for an ik service to subscribe to " + cartesian_.topic_name();
   } else if (!downstream_.ready("ik")) {
     why = "waiting for the ik service to report ready";
+  } else if (joint_.matched() == 0) {
+    why = "waiting for a controller to subscribe to " + joint_.topic_name();
   } else if (!downstream_.ready("controller")) {
     why = "waiting for the controller to report ready";
   }
@@ -102,12 +116,21 @@ void Planner::run(const runtime::StopSource& stop) {
   while (!stop.stop_requested()) {
     waitset.wait(20ms);
     update_health();
-    statuses_.take_each([&](const armstack_GoalStatus& s, const dds_sample_info_t&) { on_status(s); });
-    gripper_states_.take_each(
-        [&](const armstack_GripperState& s, const dds_sample_info_t&) { on_gripper(s); });
-    cancels_.take_each([&](const armstack_CancelRequest& c, const dds_sample_info_t&) { on_cancel(c); });
-    programs_.take_each([&](const armstack_Program& p, const dds_sample_info_t&) { on_program(p); });
-    goals_.take_each([&](const armstack_GoalPose& g, const dds_sample_info_t&) { on_goal(g); });
+    statuses_.take_each([&](const armstack_GoalStatus& s, const dds_sample_info_t&) {
+      guarded(s.goal_id, "status", [&] { on_status(s); });
+    });
+    gripper_states_.take_each([&](const armstack_GripperState& s, const dds_sample_info_t&) {
+      guarded(s.goal_id, "gripper state", [&] { on_gripper(s); });
+    });
+    cancels_.take_each([&](const armstack_CancelRequest& c, const dds_sample_info_t&) {
+      guarded(c.goal_id, "cancel", [&] { on_cancel(c); });
+    });
+    programs_.take_each([&](const armstack_Program& p, const dds_sample_info_t&) {
+      guarded(p.program_id, "program", [&] { on_program(p); });
+    });
+    goals_.take_each([&](const armstack_GoalPose& g, const dds_sample_info_t&) {
+      guarded(g.goal_id, "goal", [&] { on_goal(g); });
+    });
     check_program_timers();
   }
 }
@@ -120,7 +143,7 @@ void Planner::reject(uint64_t id, armstack_ReasonCode reason, const std::string&
 planning::StartState Planner::start_state(int64_t& start_time_ns) {
   start_time_ns = 0;
   joint_states_.update();
-  if (active_ && active_->start_wall_ns != 0) {
+  if (active_) {
     const int64_t lead_ns =
         static_cast<int64_t>(robot_.proto.planner().preempt_lead_s() * 1e9);
     const int64_t switch_ns = dds_time() + lead_ns;
@@ -166,8 +189,10 @@ std::string Planner::start_motion(const MoveRequest& move) {
 void Planner::publish(const MoveRequest& move, const planning::PlannedMotion& plan,
                       const planning::StartState& start, int64_t start_time_ns) {
   std::vector<double> times = plan.times;
-  active_ = ActivePlan{move.id, trajectory::SampledTrajectory(times, plan.q, plan.qd, plan.qdd),
-                       start_time_ns};
+  // Validate before anything is published (throws on a bad plan).
+  trajectory::SampledTrajectory joints(times, plan.q, plan.qd, plan.qdd);
+  active_ = ActivePlan{move.id, std::move(joints), start_time_ns != 0 ? start_time_ns : dds_time()};
+  ++plan_seq_;
   if (plan.motion == planning::Motion::lin) {
     std::vector<armstack_CartesianPoint> points(times.size());
     for (size_t i = 0; i < points.size(); ++i) {
@@ -182,6 +207,7 @@ void Planner::publish(const MoveRequest& move, const planning::PlannedMotion& pl
     out.goal_id = move.id;
     out.goal_stamp = move.stamp;
     out.start_time_ns = start_time_ns;
+    out.plan_seq = plan_seq_;
     borrow(out.start_joints, seed);
     borrow(out.points, points);
     cartesian_.write(out);
@@ -193,6 +219,7 @@ void Planner::publish(const MoveRequest& move, const planning::PlannedMotion& pl
   out.goal_id = move.id;
   out.goal_stamp = move.stamp;
   out.start_time_ns = start_time_ns;
+  out.plan_seq = plan_seq_;
   out.joint_count = static_cast<uint32_t>(plan.q.cols());
   borrow(out.time_from_start_s, times);
   borrow(out.positions, q);
@@ -243,7 +270,9 @@ void Planner::on_cancel(const armstack_CancelRequest& cancel) {
 }
 
 void Planner::on_status(const armstack_GoalStatus& s) {
-  if (std::string_view(s.stage) != "controller") return;
+  // Our own statuses come back too; the ik (rejects) and the controller
+  // (start, end) tell what happened to a plan.
+  if (std::string_view(s.stage) == "planner") return;
   if (active_ && s.goal_id == active_->id) {
     if (s.state == armstack_GOAL_EXECUTING && s.trajectory_start_ns != 0) {
       active_->start_wall_ns = s.trajectory_start_ns;
@@ -316,9 +345,14 @@ void Planner::advance_program() {
       move.duration = step.duration_s;
       const std::string error = start_motion(move);
       if (!error.empty()) {
-        end_program(armstack_GOAL_ABORTED, armstack_REASON_BAD_PROGRAM,
-                    fmt::format("step {} ({}): {}", run.index + 1, step.label, error));
+        return end_program(armstack_GOAL_ABORTED, armstack_REASON_BAD_PROGRAM,
+                           fmt::format("step {} ({}): {}", run.index + 1, step.label, error));
       }
+      // Its end is reported by the controller; never wait forever for it.
+      const double limit = (active_ ? active_->joints.duration() : 0.0) +
+                           robot_.proto.tolerances().timeout_margin_s() + 5.0;
+      run.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(limit));
       return;
     }
     case armstack_STEP_GRIPPER: {
@@ -334,10 +368,14 @@ void Planner::advance_program() {
       run.deadline = Clock::now() + 5s;
       return;
     }
-    case armstack_STEP_WAIT:
+    case armstack_STEP_WAIT: {
+      const double seconds = std::isfinite(step.duration_s)
+                                 ? std::clamp(step.duration_s, 0.0, robot_.proto.planner().max_duration_s())
+                                 : 0.0;
       run.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double>(std::max(0.0, step.duration_s)));
+                                        std::chrono::duration<double>(seconds));
       return;
+    }
   }
 }
 
@@ -349,8 +387,7 @@ void Planner::check_program_timers() {
     return advance_program();
   }
   end_program(armstack_GOAL_ABORTED, armstack_REASON_TIMEOUT,
-              fmt::format("step {} ({}): the gripper did not finish within 5 s",
-                          program_->index + 1, step.label));
+              fmt::format("step {} ({}): no end reported in time", program_->index + 1, step.label));
 }
 
 void Planner::end_program(armstack_GoalState state, armstack_ReasonCode reason,

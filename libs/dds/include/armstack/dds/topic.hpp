@@ -132,14 +132,20 @@ class Reader {
       dds_sample_info_t infos[kBatch];
       const dds_return_t n = check(dds_take(entity_.handle(), samples, infos, kBatch, kBatch),
                                    "take from " + topic_.name());
+      // Returns the loan even when fn throws.
+      struct Loan {
+        dds_entity_t reader;
+        void** samples;
+        dds_return_t count;
+        ~Loan() {
+          if (count > 0) (void)dds_return_loan(reader, samples, count);
+        }
+      } loan{entity_.handle(), samples, n};
       for (dds_return_t i = 0; i < n; ++i) {
         if (infos[i].valid_data) {
           fn(*static_cast<const T*>(samples[i]), infos[i]);
           ++total;
         }
-      }
-      if (n > 0) {
-        check(dds_return_loan(entity_.handle(), samples, n), "return loan to " + topic_.name());
       }
       if (n < kBatch) return total;
     }

@@ -15,14 +15,18 @@ using ServiceFactory = std::function<std::unique_ptr<Service>(const ServiceConte
 struct ServiceEntry {
   std::string name;
   ServiceFactory make;
+  // Whether the service exists for this robot (e.g. a gripper); null: always.
+  std::function<bool(const config::RobotConfig&)> applies;
 };
 
 // Parses --robot, --domain, --dds-config, --joints, --log-level; builds the
-// services and runs them until SIGINT/SIGTERM. Returns the process exit
-// code: 0 after a clean stop, 2 for bad options or config, 1 when a service
-// failed.
+// services and runs them until SIGINT/SIGTERM. With `selectable`, also
+// --services a,b,c to host a subset of `services` (default: every one that
+// applies to the robot), all sharing one participant. Returns the process
+// exit code: 0 after a clean stop, 2 for bad options or config, 1 when a
+// service failed.
 int run_services_main(int argc, char** argv, const std::string& program,
-                      const std::vector<ServiceEntry>& services);
+                      const std::vector<ServiceEntry>& services, bool selectable = false);
 
 // Creates a named logger writing to stderr ("[time] [name] [level] text").
 std::shared_ptr<spdlog::logger> make_logger(const std::string& name);

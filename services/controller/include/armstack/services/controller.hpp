@@ -50,6 +50,7 @@ class Controller final : public runtime::Service {
   Eigen::VectorXd hold_;                         // joint positions held without a goal
   std::optional<ActiveGoal> goal_;
   std::optional<ActiveGoal> pending_;  // received, waiting for its start time
+  uint64_t newest_plan_ = 0;           // plans with a lower plan_seq arrived late: dropped
   trajectory::JointSample reference_;
 };
 

@@ -27,7 +27,9 @@ class Planner final : public runtime::Service {
   struct ActivePlan {
     uint64_t id = 0;
     trajectory::SampledTrajectory joints;
-    int64_t start_wall_ns = 0;  // 0 until the controller reports it started
+    // When tracking starts: exact when the plan set it or the controller
+    // reported it; until then, provisionally, the time it was published.
+    int64_t start_wall_ns = 0;
   };
   struct MoveRequest {
     uint64_t id = 0;
@@ -64,6 +66,9 @@ class Planner final : public runtime::Service {
   void advance_program();
   void end_program(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
   void check_program_timers();
+  // Runs one handler; an exception rejects `id` instead of ending the service.
+  template <class Fn>
+  void guarded(uint64_t id, const char* what, Fn&& fn);
 
   const config::RobotConfig& robot_;
   std::shared_ptr<spdlog::logger> log_;
@@ -82,6 +87,10 @@ class Planner final : public runtime::Service {
   runtime::HealthMonitor downstream_;
   std::string not_ready_;  // why goals cannot be served now; empty when ready
   std::optional<ActivePlan> active_;
+  // Numbers every published plan so the controller drops stale ones. Starts
+  // at the wall-clock microsecond of start-up: a restarted planner counts on
+  // above its predecessor.
+  uint64_t plan_seq_ = static_cast<uint64_t>(dds_time() / 1000);
   std::optional<ProgramRun> program_;
 };
 
