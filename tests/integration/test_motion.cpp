@@ -129,9 +129,10 @@ class Motion : public ::testing::Test {
     return states_->positions();
   }
 
-  // Largest change of the commanded joint velocity between consecutive
-  // 1 kHz commands, over the whole run, for every joint.
-  double largest_velocity_step() {
+  // Largest acceleration implied by consecutive commands: change of the
+  // commanded joint velocity over the time between them. A jump in velocity
+  // shows as hundreds of rad/s^2; a controller delayed by load does not.
+  double largest_implied_acceleration() {
     double worst = 0;
     for (uint32_t j = 0; j < 3; ++j) {
       const auto commands = recorder_->joint(j);
@@ -139,11 +140,22 @@ class Motion : public ::testing::Test {
       // make the continuity check pass by itself.
       EXPECT_GT(commands.size(), 1000u) << "joint " << j;
       for (size_t i = 1; i < commands.size(); ++i) {
+        const double dt =
+            static_cast<double>(commands[i].stamp.source_time_ns - commands[i - 1].stamp.source_time_ns) * 1e-9;
+        if (dt <= 0) continue;
         worst = std::max(worst, std::abs(commands[i].reference_velocity -
-                                         commands[i - 1].reference_velocity));
+                                         commands[i - 1].reference_velocity) / dt);
       }
     }
     return worst;
+  }
+
+  // The planner keeps every joint within its acceleration limit (12 rad/s^2
+  // at most); allow for timestamp jitter.
+  double acceleration_bound() const {
+    double a = 0;
+    for (const auto& joint : robot_.proto.joints()) a = std::max(a, joint.limits().max_acceleration());
+    return 1.5 * a;
   }
 
   testing::TestDomain domain_;
@@ -168,9 +180,7 @@ TEST_F(Motion, PreemptionKeepsTheReferenceVelocityContinuous) {
   const json j = json::parse(second.out);
   EXPECT_EQ(j["state"], "succeeded");
   EXPECT_LT(j["error_mm"].get<double>(), 1.0);
-  // Joint accelerations are limited to 12 rad/s^2: at 1 kHz a step of the
-  // commanded velocity stays below 0.012 rad/s plus one missed tick.
-  EXPECT_LT(largest_velocity_step(), 0.03);
+  EXPECT_LT(largest_implied_acceleration(), acceleration_bound());
 }
 
 TEST_F(Motion, CancelBringsTheArmToAControlledStop) {
@@ -196,7 +206,7 @@ TEST_F(Motion, CancelBringsTheArmToAControlledStop) {
   const auto reached = model::make_kinematics(robot_)->forward(stopped);
   ASSERT_TRUE(reached.has_value());
   EXPECT_GT((*reached - Eigen::Vector3d(-0.2, 0.45, 0.5)).norm(), 0.05);
-  EXPECT_LT(largest_velocity_step(), 0.03);
+  EXPECT_LT(largest_implied_acceleration(), acceleration_bound());
 }
 
 TEST_F(Motion, PickAndPlaceProgramRunsEndToEnd) {

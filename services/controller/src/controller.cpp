@@ -178,7 +178,7 @@ void Controller::check_goal(Clock::time_point now) {
   }
 }
 
-void Controller::step(Clock::time_point now, double dt) {
+void Controller::step(Clock::time_point now, int64_t tick_ns, double dt) {
   const auto dof = static_cast<Eigen::Index>(robot_.joint_count());
   if (goal_) {
     goal_->trajectory.evaluate(seconds(now - goal_->start), reference_);
@@ -201,7 +201,7 @@ void Controller::step(Clock::time_point now, double dt) {
     command.reference_acceleration = ref.acceleration;
     command.feedforward_nm = out.feedforward_nm;
     command.brake = false;
-    commands_.write(command);
+    commands_.write(command, tick_ns);
   }
 }
 
@@ -212,6 +212,7 @@ void Controller::run(const runtime::StopSource& stop) {
   while (!stop.stop_requested()) {
     loop.wait_next();
     const auto now = Clock::now();
+    const int64_t tick_ns = dds_time();
     joint_states_.update();
     if (ticks++ % 50 == 0) {
       update_health();
@@ -239,7 +240,7 @@ void Controller::run(const runtime::StopSource& stop) {
     }
     take_trajectories(now);
     start_pending(now);
-    step(now, dt);
+    step(now, tick_ns, dt);
     if (goal_) check_goal(now);
   }
   log_->info("loop statistics: {}", runtime::format(loop.statistics(), dt * 1e6));

@@ -82,11 +82,13 @@ class Writer {
   }
 
   // Fills in the stamp (source time now, next sequence number) and publishes.
-  void write(T& sample) {
-    const dds_time_t now = dds_time();
-    sample.stamp.source_time_ns = now;
+  void write(T& sample) { write(sample, dds_time()); }
+  // The same with the instant the sample describes (e.g. a control tick),
+  // which may be a little before the write.
+  void write(T& sample, dds_time_t source_time) {
+    sample.stamp.source_time_ns = source_time;
     sample.stamp.seq = ++seq_;
-    check(dds_write_ts(entity_.handle(), &sample, now), "write " + topic_.name());
+    check(dds_write_ts(entity_.handle(), &sample, source_time), "write " + topic_.name());
   }
 
   // Number of readers currently matched.

@@ -34,7 +34,8 @@ class Controller final : public runtime::Service {
   void update_health();
   void take_trajectories(std::chrono::steady_clock::time_point now);
   void start_pending(std::chrono::steady_clock::time_point now);
-  void step(std::chrono::steady_clock::time_point now, double dt);
+  // One control tick at `now`; commands carry the tick's wall time `tick_ns`.
+  void step(std::chrono::steady_clock::time_point now, int64_t tick_ns, double dt);
   void check_goal(std::chrono::steady_clock::time_point now);
   void finish(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
 
