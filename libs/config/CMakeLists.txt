@@ -4,7 +4,7 @@ set(proto_dir ${CMAKE_CURRENT_SOURCE_DIR}/proto)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${gen_dir})
 set(proto_sources)
-foreach(schema robot program)
+foreach(schema robot program deployment)
   add_custom_command(
     OUTPUT ${gen_dir}/armstack/config/${schema}.pb.cc ${gen_dir}/armstack/config/${schema}.pb.h
     COMMAND protobuf::protoc --cpp_out=${gen_dir} -I ${proto_dir} ${proto_dir}/armstack/config/${schema}.proto
@@ -18,7 +18,7 @@ target_link_libraries(armstack_config_proto PUBLIC protobuf::libprotobuf)
 set_target_properties(armstack_config_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 armstack_add_library(NAME config
-  SOURCES src/text_format.cpp src/robot.cpp src/program.cpp
+  SOURCES src/text_format.cpp src/robot.cpp src/program.cpp src/deployment.cpp
   DEPS armstack_config_proto armstack::kinematics armstack::plant armstack::control)
 target_compile_definitions(armstack_config PRIVATE
   ARMSTACK_SOURCE_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/deploy/robots")

@@ -22,5 +22,8 @@ Run add_ik_command(CLI::App& app);
 Run add_fk_command(CLI::App& app);
 Run add_cancel_command(CLI::App& app);
 Run add_program_command(CLI::App& app);
+Run add_launch_command(CLI::App& app);
+Run add_status_command(CLI::App& app);
+Run add_deploy_command(CLI::App& app);
 
 }  // namespace armstack::cli

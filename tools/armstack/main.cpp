@@ -19,6 +19,12 @@ int main(int argc, char** argv) {
   add("cancel", "stop the active goal or program with a controlled stop",
       armstack::cli::add_cancel_command);
   add("program", "robot programs (teach-style point lists)", armstack::cli::add_program_command);
+  add("launch", "start a deployment's processes, watch and restart them",
+      armstack::cli::add_launch_command);
+  add("status", "the live services of a robot, from their health topic",
+      armstack::cli::add_status_command);
+  add("deploy", "deployment tools (emit a host's DDS config and systemd units)",
+      armstack::cli::add_deploy_command);
   add("ik", "inverse kinematics: every solution of a target", armstack::cli::add_ik_command);
   add("fk", "forward kinematics of a joint configuration", armstack::cli::add_fk_command);
   try {

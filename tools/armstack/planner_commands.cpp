@@ -120,7 +120,12 @@ class PlannerSession {
           line += std::string(": ") + s.text;
         }
         say(line);
-        if (services::is_terminal(s.state)) final_status = s;
+        // One controller of several (per-joint processes) succeeding is not
+        // the end; the planner says when every joint has.
+        const bool partial = s.state == armstack_GOAL_SUCCEEDED && robot_ &&
+                             std::string_view(s.stage) != "planner" &&
+                             !services::covers_all(s.joint_mask, robot_->joint_count());
+        if (services::is_terminal(s.state) && !partial) final_status = s;
       });
     }
     return final_status;

@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <mutex>
@@ -6,24 +7,32 @@
 
 namespace armstack::dds {
 
-std::string default_domain_config() {
-  // Loopback has no multicast, so discovery is unicast to the loopback peer
-  // on the ports of every participant index. MaxAutoParticipantIndex 100
-  // keeps all ports (7400 + 250*domain + 10 + 2*index + 1) inside the
-  // domain's own 250-port block while leaving room for 100 processes.
-  return R"(<CycloneDDS><Domain id="any">
+std::string host_domain_config(const std::string& address, const std::vector<std::string>& peers,
+                               double lease_s) {
+  // Without multicast, discovery is unicast to every peer on the ports of
+  // every participant index. MaxAutoParticipantIndex 100 keeps all ports
+  // (7400 + 250*domain + 10 + 2*index + 1) inside the domain's own 250-port
+  // block while leaving room for 100 processes per host.
+  std::string peer_list;
+  for (const auto& p : peers) peer_list += "<Peer address=\"" + p + "\"/>";
+  char lease[32];
+  std::snprintf(lease, sizeof lease, "%.3fs", lease_s);
+  return std::string(R"(<CycloneDDS><Domain id="any">
   <General>
-    <Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>
+    <Interfaces><NetworkInterface address=")") + address + R"("/></Interfaces>
     <AllowMulticast>false</AllowMulticast>
   </General>
   <Discovery>
     <ParticipantIndex>auto</ParticipantIndex>
     <MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>
-    <Peers><Peer address="127.0.0.1"/></Peers>
+    <Peers>)" + peer_list + R"(</Peers>
+    <LeaseDuration>)" + lease + R"(</LeaseDuration>
   </Discovery>
   <Internal><GenerateKeyhash>true</GenerateKeyhash></Internal>
 </Domain></CycloneDDS>)";
 }
+
+std::string default_domain_config() { return host_domain_config("127.0.0.1", {"127.0.0.1"}, 10.0); }
 
 namespace {
 

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <cstring>
 
 #include "armstack/runtime/topics.hpp"
@@ -81,15 +82,24 @@ ServiceState from_idl(armstack_ServiceState s) {
 }
 }  // namespace
 
-HealthPublisher::HealthPublisher(const dds::Participant& participant, const std::string& robot)
+HealthPublisher::HealthPublisher(const dds::Participant& participant, const std::string& robot,
+                                 uint32_t joint_mask)
     : writer_(participant, topics::name(robot, topics::kHealth), dds::profile("health")),
-      instance_(static_cast<uint32_t>(getpid())) {}
+      instance_(static_cast<uint32_t>(getpid())),
+      joint_mask_(joint_mask),
+      restarts_(0) {
+  if (const char* env = std::getenv("ARMSTACK_RESTARTS")) {
+    restarts_ = static_cast<uint32_t>(std::strtoul(env, nullptr, 10));
+  }
+}
 
 void HealthPublisher::publish(const std::string& service, const HealthStatus::Snapshot& s) {
   armstack_ServiceHealth sample{};
   copy_bounded(sample.service, service);
   sample.instance = instance_;
   sample.state = to_idl(s.state);
+  sample.joint_mask = joint_mask_;
+  sample.restarts = restarts_;
   copy_bounded(sample.detail, s.detail);
   sample.loop.period_p50_us = s.loop.period_p50_us;
   sample.loop.period_p99_us = s.loop.period_p99_us;
@@ -112,6 +122,8 @@ void HealthMonitor::update() {
     e.detail = h.detail;
     e.loop = {h.loop.period_p50_us, h.loop.period_p99_us, h.loop.period_max_us, h.loop.overruns,
               h.loop.iterations};
+    e.joint_mask = h.joint_mask;
+    e.restarts = h.restarts;
     e.received = now;
   });
 }
@@ -124,6 +136,19 @@ bool HealthMonitor::ready(const std::string& service, std::chrono::milliseconds 
     }
   }
   return false;
+}
+
+bool HealthMonitor::ready_for_all_joints(const std::string& service, size_t joint_count,
+                                         std::chrono::milliseconds max_age) const {
+  const auto now = std::chrono::steady_clock::now();
+  uint32_t mask = 0;
+  for (const auto& [key, e] : entries_) {
+    if (e.service != service || e.state != ServiceState::ready || now - e.received > max_age) continue;
+    if (e.joint_mask == 0) return true;
+    mask |= e.joint_mask;
+  }
+  const uint32_t all = joint_count >= 32 ? ~0u : (1u << joint_count) - 1u;
+  return (mask & all) == all;
 }
 
 }  // namespace armstack::runtime

@@ -126,7 +126,12 @@ int run_services_main(int argc, char** argv, const std::string& program,
 
   std::unique_ptr<HealthPublisher> health;
   try {
-    health = std::make_unique<HealthPublisher>(*participant, robot->name());
+    // A process serving a subset of the joints says which.
+    uint32_t mask = 0;
+    if (joints.size() < robot->joint_count()) {
+      for (uint32_t j : joints) mask |= 1u << j;
+    }
+    health = std::make_unique<HealthPublisher>(*participant, robot->name(), mask);
   } catch (const std::exception& e) {
     log->error("cannot publish health: {}", e.what());
     return 1;

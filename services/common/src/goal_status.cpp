@@ -51,10 +51,23 @@ armstack_ReasonCode reason_for(kinematics::ErrorCode code) {
 }
 
 GoalStatusWriter::GoalStatusWriter(const dds::Participant& participant, const std::string& robot,
-                                   std::string stage)
+                                   std::string stage, uint32_t joint_mask)
     : writer_(participant, runtime::topics::name(robot, runtime::topics::kGoalStatus),
               dds::profile("status")),
-      stage_(std::move(stage)) {}
+      stage_(std::move(stage)),
+      joint_mask_(joint_mask) {}
+
+uint32_t joint_mask(const std::vector<uint32_t>& joints) {
+  uint32_t mask = 0;
+  for (uint32_t j : joints) mask |= 1u << j;
+  return mask;
+}
+
+bool covers_all(uint32_t mask, size_t joint_count) {
+  if (mask == 0) return true;
+  const uint32_t all = joint_count >= 32 ? ~0u : (1u << joint_count) - 1u;
+  return (mask & all) == all;
+}
 
 void GoalStatusWriter::publish(uint64_t goal_id, armstack_GoalState state,
                                armstack_ReasonCode reason, const std::string& text,
@@ -67,6 +80,7 @@ void GoalStatusWriter::publish(uint64_t goal_id, armstack_GoalState state,
   std::strncpy(sample.stage, stage_.c_str(), sizeof sample.stage - 1);
   sample.progress = progress;
   sample.trajectory_start_ns = trajectory_start_ns;
+  sample.joint_mask = joint_mask_;
   writer_.write(sample);
 }
 

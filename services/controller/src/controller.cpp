@@ -25,7 +25,7 @@ Controller::Controller(const runtime::ServiceContext& context)
                     dds::profile("trajectory")),
       commands_(context.participant, topics::name(robot_.name(), topics::kMotorCommand),
                 dds::profile("control")),
-      status_(context.participant, robot_.name(), "controller"),
+      status_(context.participant, robot_.name(), "controller", joint_mask(context.joints)),
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
       hold_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()))) {
   for (uint32_t j : joints_) {

@@ -37,8 +37,8 @@ void IkService::update_health() {
     why = "waiting for joint states of all joints";
   } else if (joint_.matched() == 0) {
     why = "waiting for a controller to subscribe to " + joint_.topic_name();
-  } else if (!downstream_.ready("controller")) {
-    why = "waiting for the controller to report ready";
+  } else if (!downstream_.ready_for_all_joints("controller", robot_.joint_count())) {
+    why = "waiting for controllers of every joint to report ready";
   }
   health_.report_readiness(why, *log_);
 }

@@ -99,8 +99,8 @@ void Planner::update_health() {
     why = "waiting for the ik service to report ready";
   } else if (joint_.matched() == 0) {
     why = "waiting for a controller to subscribe to " + joint_.topic_name();
-  } else if (!downstream_.ready("controller")) {
-    why = "waiting for the controller to report ready";
+  } else if (!downstream_.ready_for_all_joints("controller", robot_.joint_count())) {
+    why = "waiting for controllers of every joint to report ready";
   }
   health_.report_readiness(why, *log_);
   not_ready_ = why;
@@ -270,21 +270,31 @@ void Planner::on_cancel(const armstack_CancelRequest& cancel) {
 }
 
 void Planner::on_status(const armstack_GoalStatus& s) {
-  // Our own statuses come back too; the ik (rejects) and the controller
+  // Our own statuses come back too; the ik (rejects) and the controllers
   // (start, end) tell what happened to a plan.
   if (std::string_view(s.stage) == "planner") return;
+  bool plan_done = false, plan_failed = false;
   if (active_ && s.goal_id == active_->id) {
     if (s.state == armstack_GOAL_EXECUTING && s.trajectory_start_ns != 0) {
       active_->start_wall_ns = s.trajectory_start_ns;
+    } else if (s.state == armstack_GOAL_SUCCEEDED) {
+      // With a controller per joint, the goal is done when all are.
+      active_->settled_joints |= s.joint_mask == 0 ? ~0u : s.joint_mask;
+      plan_done = covers_all(active_->settled_joints, robot_.joint_count());
     } else if (is_terminal(s.state)) {
-      active_.reset();
+      plan_failed = true;
     }
   }
+  if (plan_done) {
+    status_.publish(s.goal_id, armstack_GOAL_SUCCEEDED, armstack_REASON_NONE,
+                    std::string("every joint settled: ") + s.text, 1.0);
+  }
+  if (plan_done || plan_failed) active_.reset();
   if (!program_ || s.goal_id != program_->step_goal) return;
-  if (s.state == armstack_GOAL_SUCCEEDED) {
+  if (plan_done) {
     ++program_->index;
     advance_program();
-  } else if (is_terminal(s.state)) {
+  } else if (is_terminal(s.state) && s.state != armstack_GOAL_SUCCEEDED) {
     end_program(armstack_GOAL_ABORTED, s.reason,
                 fmt::format("step {} ({}) {}: {}", program_->index + 1,
                             program_->steps[program_->index].label, to_string(s.state), s.text));

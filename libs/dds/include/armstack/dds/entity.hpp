@@ -44,6 +44,11 @@ struct DomainOptions {
 // with automatic participant indices (room for 100 processes per host).
 std::string default_domain_config();
 
+// A host's configuration: bound to `address` only, unicast discovery of
+// `peers` (include the host itself), participant lease `lease_s`.
+std::string host_domain_config(const std::string& address, const std::vector<std::string>& peers,
+                               double lease_s);
+
 // What the participant will actually use, for logging: "CYCLONEDDS_URI=…",
 // "built-in loopback" or "deployment config".
 std::string describe_domain_config(const DomainOptions& options);

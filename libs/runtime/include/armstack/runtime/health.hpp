@@ -12,12 +12,17 @@ namespace armstack::runtime {
 
 class HealthPublisher {
  public:
-  HealthPublisher(const dds::Participant& participant, const std::string& robot);
+  // `joint_mask`: the joints this process serves (0 = all); the restart
+  // count comes from $ARMSTACK_RESTARTS, set by the launcher.
+  HealthPublisher(const dds::Participant& participant, const std::string& robot,
+                  uint32_t joint_mask = 0);
   void publish(const std::string& service, const HealthStatus::Snapshot& snapshot);
 
  private:
   dds::Writer<armstack_ServiceHealth> writer_;
   uint32_t instance_;
+  uint32_t joint_mask_;
+  uint32_t restarts_;
 };
 
 // Latest health of every service seen on the topic.
@@ -29,6 +34,8 @@ class HealthMonitor {
     ServiceState state = ServiceState::starting;
     std::string detail;
     LoopStatistics loop;
+    uint32_t joint_mask = 0;
+    uint32_t restarts = 0;
     std::chrono::steady_clock::time_point received;
   };
   HealthMonitor(const dds::Participant& participant, const std::string& robot);
@@ -37,6 +44,11 @@ class HealthMonitor {
   // True when some instance of `service` reported ready within `max_age`.
   [[nodiscard]] bool ready(const std::string& service,
                            std::chrono::milliseconds max_age = std::chrono::milliseconds(1000)) const;
+  // True when ready instances of `service` together serve joints 0..count-1
+  // (per-joint controllers or drivers).
+  [[nodiscard]] bool ready_for_all_joints(
+      const std::string& service, size_t joint_count,
+      std::chrono::milliseconds max_age = std::chrono::milliseconds(1000)) const;
   [[nodiscard]] const std::map<std::pair<std::string, uint32_t>, Entry>& entries() const {
     return entries_;
   }

@@ -2,6 +2,7 @@
 // Publishing goal status from any stage, and naming goal states and reasons.
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "armstack/dds/topic.hpp"
 #include "armstack/kinematics/expected.hpp"
@@ -15,8 +16,9 @@ armstack_ReasonCode reason_for(kinematics::ErrorCode code);
 
 class GoalStatusWriter {
  public:
+  // `joint_mask`: the joints this stage answers for (0 = all).
   GoalStatusWriter(const dds::Participant& participant, const std::string& robot,
-                   std::string stage);
+                   std::string stage, uint32_t joint_mask = 0);
   void publish(uint64_t goal_id, armstack_GoalState state, armstack_ReasonCode reason,
                const std::string& text, double progress = 0.0, int64_t trajectory_start_ns = 0);
   [[nodiscard]] dds::Writer<armstack_GoalStatus>& writer() { return writer_; }
@@ -24,6 +26,12 @@ class GoalStatusWriter {
  private:
   dds::Writer<armstack_GoalStatus> writer_;
   std::string stage_;
+  uint32_t joint_mask_;
 };
+
+// Bit j for every joint in `joints`.
+uint32_t joint_mask(const std::vector<uint32_t>& joints);
+// True when `mask` (0 = all) covers joints 0..count-1.
+bool covers_all(uint32_t mask, size_t joint_count);
 
 }  // namespace armstack::services

@@ -30,6 +30,7 @@ class Planner final : public runtime::Service {
     // When tracking starts: exact when the plan set it or the controller
     // reported it; until then, provisionally, the time it was published.
     int64_t start_wall_ns = 0;
+    uint32_t settled_joints = 0;  // joints whose controller reported success
   };
   struct MoveRequest {
     uint64_t id = 0;

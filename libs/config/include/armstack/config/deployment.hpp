@@ -1,0 +1,45 @@
+#pragma once
+// Loading and checking deployment descriptions (deploy/*.pbtxt).
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "armstack/config/deployment.pb.h"
+#include "armstack/config/error.hpp"
+#include "armstack/config/robot.hpp"
+
+namespace armstack::config {
+
+struct PlannedProcess {
+  std::string name;
+  std::string host;                   // "" when the deployment names no hosts
+  std::string robot_path;             // resolved config file
+  std::string robot_name;
+  std::vector<std::string> services;
+  std::vector<uint32_t> joints;       // empty: all
+  // The executable (armstack_<service>, or armstack_allinone for several)
+  // and its arguments, without the path of the bin directory.
+  std::string executable;
+  std::vector<std::string> arguments;
+};
+
+struct LoadedDeployment {
+  Deployment proto;
+  std::filesystem::path path;
+  std::map<std::string, RobotConfig> robots;  // by robot name
+  std::vector<PlannedProcess> processes;
+};
+
+// Parses and validates: unknown services, robots or hosts, duplicate
+// process names, joints a robot does not have, a gripper on a robot without
+// one, joints served twice, and services missing for a robot (every robot
+// needs a planner, an ik, controllers and drivers for all its joints).
+LoadedDeployment load_deployment(const std::filesystem::path& path);
+
+// Where a deployment's robot or file reference points: relative to the
+// deployment file's folder, else the robot search path.
+std::filesystem::path resolve_next_to(const std::filesystem::path& deployment,
+                                      const std::string& reference);
+
+}  // namespace armstack::config
