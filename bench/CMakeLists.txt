@@ -1,1 +1,2 @@
 add_subdirectory(ik)
+add_subdirectory(latency)

@@ -13,3 +13,8 @@ armstack_add_gtest(NAME test_integration_motion SOURCES test_motion.cpp
   DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration TIMEOUT 120)
 add_dependencies(test_integration_motion armstack armstack_planner armstack_ik armstack_controller
   armstack_motor_driver armstack_gripper)
+
+armstack_add_gtest(NAME test_integration_deployments SOURCES test_deployments.cpp
+  DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration TIMEOUT 180)
+add_dependencies(test_integration_deployments armstack armstack_planner armstack_ik
+  armstack_controller armstack_motor_driver armstack_gripper armstack_allinone)

@@ -29,7 +29,7 @@ class Pipeline : public ::testing::Test {
   void SetUp() override {
     robot_ = config::load_robot(config_path_);
     env_ = {{"ARMSTACK_DOMAIN", std::to_string(domain_.id())}};
-    const std::string logs = std::string(ARMSTACK_TEST_LOCK_DIR) + "/../test-logs/" +
+    const std::string logs = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/logs/" +
                              ::testing::UnitTest::GetInstance()->current_test_info()->name();
     std::vector<std::string> services{"armstack_motor_driver", "armstack_controller",
                                       "armstack_ik", "armstack_planner"};

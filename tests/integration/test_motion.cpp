@@ -65,7 +65,7 @@ class Motion : public ::testing::Test {
   void SetUp() override {
     robot_ = config::load_robot(config_);
     env_ = {{"ARMSTACK_DOMAIN", std::to_string(domain_.id())}};
-    const std::string logs = std::string(ARMSTACK_TEST_LOCK_DIR) + "/../test-logs/" +
+    const std::string logs = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/logs/" +
                              ::testing::UnitTest::GetInstance()->current_test_info()->name();
     for (const char* service : {"armstack_motor_driver", "armstack_controller", "armstack_ik",
                                 "armstack_planner", "armstack_gripper"}) {
@@ -223,7 +223,7 @@ TEST_F(Motion, PickAndPlaceProgramRunsEndToEnd) {
 
 TEST_F(Motion, BadProgramsAreRefusedWithFileAndLineAndNothingMoves) {
   const Eigen::VectorXd before = positions_after(3);
-  const std::string dir = std::string(ARMSTACK_TEST_LOCK_DIR) + "/../test-programs";
+  const std::string dir = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/programs";
   std::filesystem::create_directories(dir);
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"name: \"p\"\npoints { name: \"A\" x: 0.4 y: 0 z: 0.5 }\nsteps { move { to: \"B\" } }\n",

@@ -5,5 +5,5 @@ target_link_libraries(armstack_test_support PUBLIC armstack::service_common GTes
 target_compile_definitions(armstack_test_support PUBLIC
   ARMSTACK_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   ARMSTACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  ARMSTACK_TEST_LOCK_DIR="${PROJECT_BINARY_DIR}/test-locks")
+  ARMSTACK_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/test-output")
 armstack_warnings(armstack_test_support)

@@ -16,6 +16,7 @@
 
 #include "armstack/config/deployment.hpp"
 #include "armstack/dds/entity.hpp"
+#include "armstack/dds/qos.hpp"
 #include "armstack/runtime/child_process.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/stop.hpp"
@@ -96,6 +97,13 @@ class Launcher {
 
   int run() {
     const auto processes = processes_for(d_, o_.host);
+    for (const auto& q : d_.proto.dds().qos()) {
+      try {
+        (void)dds::parse_profile_override(q);
+      } catch (const std::invalid_argument& e) {
+        throw config::ConfigError(d_.path.string() + ": dds { qos: \"" + q + "\" }: " + e.what());
+      }
+    }
     std::string dds_config_path;
     if (d_.proto.dds().has_config_file()) {
       dds_config_path = config::resolve_next_to(d_.path, d_.proto.dds().config_file()).string();

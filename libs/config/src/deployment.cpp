@@ -131,6 +131,7 @@ LoadedDeployment load_deployment(const std::filesystem::path& path) {
     if (planned.services.size() > 1) {
       planned.arguments.insert(planned.arguments.end(), {"--services", join(planned.services, ",")});
     }
+    for (const auto& q : p.dds().qos()) planned.arguments.insert(planned.arguments.end(), {"--qos", q});
     if (!planned.joints.empty()) {
       std::vector<std::string> js;
       for (uint32_t j : planned.joints) js.push_back(std::to_string(j));

@@ -1,5 +1,6 @@
 #include "armstack/dds/qos.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "armstack/dds/entity.hpp"
@@ -8,8 +9,9 @@ namespace armstack::dds {
 
 using std::chrono::milliseconds;
 
-const std::vector<QosProfile>& profiles() {
-  static const std::vector<QosProfile> all = {
+namespace {
+std::vector<QosProfile>& mutable_profiles() {
+  static std::vector<QosProfile> all = {
       {"command", Reliability::reliable, Durability::volatile_, 16, {}, {}},
       {"trajectory", Reliability::reliable, Durability::volatile_, 4, {}, {}},
       {"control", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}},
@@ -19,6 +21,67 @@ const std::vector<QosProfile>& profiles() {
       {"request", Reliability::reliable, Durability::volatile_, 16, {}, {}},
   };
   return all;
+}
+}  // namespace
+
+const std::vector<QosProfile>& profiles() { return mutable_profiles(); }
+
+QosProfile parse_profile_override(const std::string& spec) {
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos) {
+    throw std::invalid_argument("QoS override '" + spec + "' must look like NAME:key=value,…");
+  }
+  const std::string name = spec.substr(0, colon);
+  QosProfile p = profile(name);  // throws for unknown names
+  std::string rest = spec.substr(colon + 1);
+  size_t start = 0;
+  while (start <= rest.size()) {
+    const size_t end = std::min(rest.find(',', start), rest.size());
+    const std::string item = rest.substr(start, end - start);
+    start = end + 1;
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    const std::string key = item.substr(0, eq), value = eq == std::string::npos ? "" : item.substr(eq + 1);
+    const auto number = [&] {
+      try {
+        size_t used = 0;
+        const double v = std::stod(value, &used);
+        if (used != value.size() || v < 0) throw std::invalid_argument("");
+        return v;
+      } catch (const std::exception&) {
+        throw std::invalid_argument("QoS override " + name + ": " + key + " needs a number >= 0, got '" + value + "'");
+      }
+    };
+    const auto ms = [&](double v) -> std::optional<std::chrono::nanoseconds> {
+      if (v == 0) return std::nullopt;
+      return std::chrono::nanoseconds(static_cast<int64_t>(v * 1e6));
+    };
+    if (key == "depth") {
+      const double v = number();
+      if (v < 1) throw std::invalid_argument("QoS override " + name + ": depth must be >= 1");
+      p.history_depth = static_cast<int32_t>(v);
+    } else if (key == "deadline_ms") {
+      p.deadline = ms(number());
+    } else if (key == "lease_ms") {
+      p.liveliness_lease = ms(number());
+    } else if (key == "reliability" && (value == "reliable" || value == "best_effort")) {
+      p.reliability = value == "reliable" ? Reliability::reliable : Reliability::best_effort;
+    } else if (key == "durability" && (value == "volatile" || value == "transient_local")) {
+      p.durability = value == "volatile" ? Durability::volatile_ : Durability::transient_local;
+    } else {
+      throw std::invalid_argument("QoS override " + name + ": unknown setting '" + item +
+                                  "' (depth, deadline_ms, lease_ms, reliability=reliable|best_effort, "
+                                  "durability=volatile|transient_local)");
+    }
+  }
+  return p;
+}
+
+void override_profile(const std::string& spec) {
+  const QosProfile p = parse_profile_override(spec);
+  for (auto& existing : mutable_profiles()) {
+    if (existing.name == p.name) existing = p;
+  }
 }
 
 const QosProfile& profile(std::string_view name) {
@@ -40,12 +103,16 @@ Qos::Qos(const QosProfile& p, EndpointKind kind) : qos_(dds_create_qos()) {
                                 ? DDS_DURABILITY_TRANSIENT_LOCAL
                                 : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, p.history_depth);
-  // A reader requesting a deadline shorter than the writer offers gets no
-  // data at all, so only writers carry the deadline; readers watch staleness
-  // themselves from sample timestamps.
-  if (p.deadline && kind == EndpointKind::writer) dds_qset_deadline(qos_, to_dds(*p.deadline));
-  if (p.liveliness_lease) {
-    dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, to_dds(*p.liveliness_lease));
+  // A reader requesting a shorter deadline or liveliness lease than the
+  // writer offers gets no data at all (e.g. when a deployment overrides the
+  // writers' profile), so only writers carry them; readers keep the default
+  // (infinite), which matches any writer, and judge staleness themselves
+  // from when samples arrive.
+  if (kind == EndpointKind::writer) {
+    if (p.deadline) dds_qset_deadline(qos_, to_dds(*p.deadline));
+    if (p.liveliness_lease) {
+      dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, to_dds(*p.liveliness_lease));
+    }
   }
 }
 

@@ -59,6 +59,10 @@ int run_services_main(int argc, char** argv, const std::string& program,
       ->delimiter(',');
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  std::vector<std::string> qos_overrides;
+  app.add_option("--qos", qos_overrides,
+                 "override a QoS profile: NAME:key=value,… (depth, deadline_ms, lease_ms, "
+                 "reliability, durability); repeatable");
   std::vector<std::string> selected;
   if (selectable) {
     std::vector<std::string> names;
@@ -85,6 +89,13 @@ int run_services_main(int argc, char** argv, const std::string& program,
   std::unique_ptr<dds::Participant> participant;
   std::vector<std::unique_ptr<Service>> instances;
   try {
+    for (const auto& spec : qos_overrides) {
+      try {
+        dds::override_profile(spec);
+      } catch (const std::invalid_argument& e) {
+        throw config::ConfigError(std::string("--qos: ") + e.what());
+      }
+    }
     robot = std::make_unique<config::RobotConfig>(config::load_robot(config::find_robot(robot_arg)));
     for (uint32_t j : joints) {
       if (j >= robot->joint_count()) {

@@ -40,6 +40,22 @@ TEST(DdsQos, ProfilesByNameAndUnknownNames) {
   EXPECT_THROW(profile("no_such_profile"), std::invalid_argument);
 }
 
+TEST(DdsQos, OverridesParseApplyAndExplainMistakes) {
+  const QosProfile p = parse_profile_override("state:depth=4,deadline_ms=50,reliability=best_effort");
+  EXPECT_EQ(p.history_depth, 4);
+  EXPECT_EQ(p.deadline, std::chrono::milliseconds(50));
+  EXPECT_EQ(p.reliability, Reliability::best_effort);
+  EXPECT_EQ(profile("state").history_depth, 1);  // parsing alone changes nothing
+  override_profile("request:depth=32,lease_ms=0");
+  EXPECT_EQ(profile("request").history_depth, 32);
+  EXPECT_FALSE(profile("request").liveliness_lease.has_value());
+  EXPECT_THROW(parse_profile_override("nosuch:depth=1"), std::invalid_argument);
+  EXPECT_THROW(parse_profile_override("state:depth=0"), std::invalid_argument);
+  EXPECT_THROW(parse_profile_override("state:color=blue"), std::invalid_argument);
+  EXPECT_THROW(parse_profile_override("state"), std::invalid_argument);
+  EXPECT_THROW(parse_profile_override("state:deadline_ms=fast"), std::invalid_argument);
+}
+
 TEST(DdsTopic, RejectsNamesCycloneCannotUse) {
   EXPECT_NO_THROW(validate_topic_name("arm3r/goal"));
   EXPECT_THROW(validate_topic_name("arm-3r/goal"), std::invalid_argument);

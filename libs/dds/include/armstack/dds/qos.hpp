@@ -33,6 +33,15 @@ struct QosProfile {
 const QosProfile& profile(std::string_view name);
 const std::vector<QosProfile>& profiles();
 
+// Overrides one profile for this process, from "NAME:key=value,key=value"
+// with keys depth, deadline_ms, lease_ms (0 = none), reliability
+// (reliable|best_effort), durability (volatile|transient_local). Call before
+// creating entities (service hosts do, from --qos). Throws
+// std::invalid_argument naming the bad part.
+void override_profile(const std::string& spec);
+// The profile `spec` describes, without applying it (for checking).
+QosProfile parse_profile_override(const std::string& spec);
+
 enum class EndpointKind { writer, reader };
 
 // Owns a dds_qos_t built from a profile.

@@ -7,7 +7,7 @@ namespace armstack::testing {
 
 class TestDomain {
  public:
-  TestDomain();  // takes the first free id in 1..230 (file lock in the build tree)
+  TestDomain();  // takes the first free id in 1..230, machine-wide
   ~TestDomain();
   TestDomain(const TestDomain&) = delete;
   TestDomain& operator=(const TestDomain&) = delete;

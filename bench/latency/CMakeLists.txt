@@ -1,0 +1,13 @@
+# bench_latency: goal -> first motor command through the running stack (per hop),
+# against a two-process Cyclone DDS ping-pong floor measured in the same run.
+# It starts `armstack launch` itself, so it needs the services and the CLI built.
+if(NOT TARGET armstack::service_common)
+  message(STATUS "bench_latency: needs the DDS services (not a pure build); skipping")
+  return()
+endif()
+
+add_executable(bench_latency bench_latency.cpp)
+target_link_libraries(bench_latency PRIVATE armstack::service_common nlohmann_json::nlohmann_json
+  Threads::Threads)
+target_compile_definitions(bench_latency PRIVATE ARMSTACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+armstack_warnings(bench_latency)

@@ -1,0 +1,1026 @@
+// bench_latency: how long a goal takes to become a motor command, hop by hop, against
+// the raw Cyclone DDS round trip between two processes measured in the same run.
+//
+// Floor: this executable forks itself as an echo (`--echo DOMAIN`, hidden) that answers
+// armstack_CancelRequest samples on bench/ping with the same sample on bench/pong from a
+// Cyclone listener; this side sends the next ping from its own pong listener. Both use the
+// stack's default loopback configuration (dds::Participant default) and the "request" QoS
+// profile. After a warm-up, >= 10,000 round trips; floor one-way = RTT p50 / 2.
+//
+// Stack: for each deployment, `armstack launch <source>/deploy/<name>.pbtxt --domain D`
+// (output in build/bench-logs/latency-<name>.log); launch-to-ready is the time until
+// the launcher prints "all services ready", confirmed by a ready planner on the health
+// topic. This process is then the client: it writes GoalPose on arm3r/goal ("command")
+// and observes arm3r/cartesian_trajectory, arm3r/joint_trajectory ("trajectory") and
+// arm3r/motor_command ("control", keep-last 64) from listeners, arm3r/goal_status
+// ("status") from a waitset. Per goal (a 1 cm LIN move of 0.05 s, alternating between two
+// targets), after the previous one has ended (a goal sent while one is active would be
+// planned 50 ms ahead as a preemption) and a random [0, 1) ms more (see below):
+//   goal_to_planner   cartesian trajectory stamp - goal stamp
+//   planner_to_ik     joint trajectory stamp     - cartesian trajectory stamp
+//   ik_to_controller  first motor command with this goal_id (its stamp is the controller
+//                     tick that used the trajectory) - joint trajectory stamp
+//   e2e               first motor command stamp  - goal stamp   (3 hops)
+//   transport         reception here - source stamp, per observed topic
+// All stamps are dds_time() (wall clock) on one host. A goal without a final status
+// within 5 s is lost. ratio_to_floor = per_service e2e p50 / (3 x floor one-way).
+//
+// Usage: bench_latency [--json] [--goals N] [--deployments per_service,all_in_one]
+//                      [--domain D] [--round-trips N] [--time-limit S]
+
+#include <dds/dds.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "armstack/dds/entity.hpp"
+#include "armstack/dds/qos.hpp"
+#include "armstack/dds/topic.hpp"
+#include "armstack/runtime/child_process.hpp"
+#include "armstack/runtime/health.hpp"
+#include "armstack/runtime/stop.hpp"
+#include "armstack/runtime/topics.hpp"
+
+namespace armstack::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Json = nlohmann::ordered_json;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+namespace topics = runtime::topics;
+
+constexpr const char* kRobot = "arm3r";
+constexpr const char* kPingTopic = "bench/ping";
+constexpr const char* kPongTopic = "bench/pong";
+constexpr int kStackHops = 3;  // planner, ik, controller
+constexpr int kFloorWarmup = 1000;
+constexpr int kWarmupGoals = 3;  // the first one moves from the start pose: not a small move
+constexpr auto kGoalTimeout = 5s;
+constexpr auto kWarmupGoalTimeout = 15s;
+constexpr double kMoveDuration = 0.05;
+constexpr const char* kHopNames[kStackHops] = {"goal_to_planner", "planner_to_ik",
+                                               "ik_to_controller"};
+
+// ---------------------------------------------------------------- options, paths
+
+struct Options {
+  bool json = false;
+  int goals = 1000;
+  std::vector<std::string> deployments{"per_service", "all_in_one"};
+  std::optional<uint32_t> domain;
+  int round_trips = 10000;
+  double time_limit_s = 0;  // 0: derived from the work
+  std::optional<uint32_t> echo_domain;
+};
+
+void usage(std::ostream& out) {
+  out << "usage: bench_latency [--json] [--goals N] [--deployments per_service,all_in_one]\n"
+         "                     [--domain D] [--round-trips N] [--time-limit S]\n"
+         "  --goals N         measured goals per deployment (default 1000), after "
+      << kWarmupGoals
+      << " warm-up goals\n"
+         "  --deployments L   comma-separated deploy/<name>.pbtxt (default "
+         "per_service,all_in_one)\n"
+         "  --domain D        DDS domain (default: a free one from 200 + pid % 30)\n"
+         "  --round-trips N   floor ping-pong round trips after warm-up (default 10000)\n"
+         "  --time-limit S    hard limit for the whole run (default 300 + 2 s x goals x "
+         "deployments)\n"
+         "  --json            print one JSON object instead of a table\n";
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, sep);) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// Returns nullopt after printing usage (exit code in `code`).
+std::optional<Options> parse(int argc, char** argv, int& code) {
+  Options o;
+  auto value = [&](int& i) -> std::string {
+    if (i + 1 >= argc) throw std::invalid_argument(std::string(argv[i]) + " needs a value");
+    return argv[++i];
+  };
+  auto integer = [](const std::string& flag, const std::string& text, long min, long max) {
+    size_t used = 0;
+    long v = 0;
+    try {
+      v = std::stol(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != text.size() || v < min || v > max) {
+      throw std::invalid_argument(flag + " wants an integer in [" + std::to_string(min) + ", " +
+                                  std::to_string(max) + "], not '" + text + "'");
+    }
+    return v;
+  };
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--json") {
+        o.json = true;
+      } else if (a == "--goals") {
+        o.goals = static_cast<int>(integer(a, value(i), 1, 1000000));
+      } else if (a == "--deployments") {
+        o.deployments = split(value(i), ',');
+        if (o.deployments.empty()) throw std::invalid_argument("--deployments is empty");
+      } else if (a == "--domain") {
+        o.domain = static_cast<uint32_t>(integer(a, value(i), 0, 230));
+      } else if (a == "--round-trips") {
+        o.round_trips = static_cast<int>(integer(a, value(i), 100, 10000000));
+      } else if (a == "--time-limit") {
+        o.time_limit_s = static_cast<double>(integer(a, value(i), 10, 86400));
+      } else if (a == "--echo") {
+        o.echo_domain = static_cast<uint32_t>(integer(a, value(i), 0, 230));
+      } else if (a == "--help" || a == "-h") {
+        usage(std::cout);
+        code = 0;
+        return std::nullopt;
+      } else {
+        throw std::invalid_argument("unknown option '" + a + "'");
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "bench_latency: " << e.what() << "\n";
+    usage(std::cerr);
+    code = 1;
+    return std::nullopt;
+  }
+  return o;
+}
+
+struct Paths {
+  fs::path self;    // this executable
+  fs::path bin;     // build/bin
+  fs::path source;  // the source tree
+  fs::path logs;    // build/bench-logs
+  fs::path locks;   // build/test-locks (shared with the tests' domain locks)
+};
+
+Paths find_paths() {
+  Paths p;
+  p.self = fs::read_symlink("/proc/self/exe");
+  p.bin = p.self.parent_path();
+  p.source = ARMSTACK_SOURCE_DIR;
+  p.logs = p.bin.parent_path() / "bench-logs";
+  p.locks = p.bin.parent_path() / "test-locks";
+  return p;
+}
+
+// Holds build/test-locks/domain-D like the tests do, so a test run in this build tree
+// never picks the same domain while the benchmark runs.
+class DomainLock {
+ public:
+  DomainLock() = default;
+  DomainLock(const DomainLock&) = delete;
+  DomainLock& operator=(const DomainLock&) = delete;
+  ~DomainLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool try_lock(const fs::path& dir, uint32_t id) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    const std::string path = (dir / ("domain-" + std::to_string(id))).string();
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) return true;  // cannot coordinate; use the domain anyway
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd);
+      return false;
+    }
+    fd_ = fd;
+    return true;
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+// ---------------------------------------------------------------- statistics
+
+// Nearest-rank percentile; NaN for no samples.
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
+}
+
+double us(int64_t ns) {
+  return static_cast<double>(ns) * 1e-3;
+}
+
+// Rounded for output; null for NaN.
+Json number(double v, double scale = 100.0) {
+  if (!std::isfinite(v)) return nullptr;
+  return std::round(v * scale) / scale;
+}
+
+// ---------------------------------------------------------------- processes
+
+// Children this process started, for the watchdog.
+std::mutex g_children_mutex;
+std::vector<pid_t> g_children;
+
+bool alive(pid_t pid) {
+  if (::kill(pid, 0) != 0) return errno != ESRCH;
+  // A zombie (exited, not reaped by whoever inherited it) is not running.
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return false;
+  const auto paren = line.rfind(')');
+  return paren == std::string::npos || paren + 2 >= line.size() || line[paren + 2] != 'Z';
+}
+
+// A child process owned by PID: stopped with SIGTERM (then SIGKILL after `grace`) and
+// reaped, never looked up by name.
+class Child {
+ public:
+  Child(pid_t pid, std::string name, std::chrono::milliseconds grace = 5s)
+      : pid_(pid), name_(std::move(name)), grace_(grace) {
+    std::lock_guard lock(g_children_mutex);
+    g_children.push_back(pid_);
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  ~Child() {
+    if (!status_) (void)stop(grace_);
+  }
+  [[nodiscard]] pid_t pid() const { return pid_; }
+
+  // The exit code once it has exited (reaps it).
+  std::optional<int> poll() {
+    if (status_) return status_;
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) finished(status);
+    return status_;
+  }
+
+  // Exit code (negative: signal); SIGKILL after `grace`.
+  int stop(std::chrono::milliseconds grace) {
+    if (poll()) return *status_;
+    ::kill(pid_, SIGTERM);
+    const auto deadline = Clock::now() + grace;
+    while (!poll() && Clock::now() < deadline) std::this_thread::sleep_for(2ms);
+    if (!status_) {
+      std::cerr << "bench_latency: " << name_ << " (pid " << pid_ << ") ignored SIGTERM for "
+                << grace.count() << " ms: SIGKILL\n";
+      ::kill(pid_, SIGKILL);
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+      finished(status);
+    }
+    return *status_;
+  }
+
+ private:
+  void finished(int status) {
+    status_ = runtime::exit_code(status);
+    std::lock_guard lock(g_children_mutex);
+    std::erase(g_children, pid_);
+  }
+
+  pid_t pid_;
+  std::string name_;
+  std::chrono::milliseconds grace_;
+  std::optional<int> status_;
+};
+
+// The hard time limit: `expired()` turns true at the limit (the loops then end cleanly);
+// if cleanup has not finished 30 s later, every child still registered gets SIGTERM, then
+// SIGKILL, and the process exits with 3.
+class Watchdog {
+ public:
+  explicit Watchdog(std::chrono::seconds limit)
+      : thread_([this, limit] {
+          std::unique_lock lock(mutex_);
+          if (cv_.wait_for(lock, limit, [this] { return done_; })) return;
+          expired_.store(true);
+          std::cerr << "bench_latency: time limit of " << limit.count() << " s reached, stopping\n";
+          if (cv_.wait_for(lock, 30s, [this] { return done_; })) return;
+          std::vector<pid_t> pids;
+          {
+            std::lock_guard children(g_children_mutex);
+            pids = g_children;
+          }
+          for (pid_t pid : pids) ::kill(pid, SIGTERM);
+          std::this_thread::sleep_for(10s);
+          for (pid_t pid : pids) ::kill(pid, SIGKILL);
+          std::cerr << "bench_latency: cleanup did not finish; exiting\n";
+          std::_Exit(3);
+        }) {}
+  Watchdog(const Watchdog&) = delete;
+  Watchdog& operator=(const Watchdog&) = delete;
+  ~Watchdog() {
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  [[nodiscard]] bool expired() const { return expired_.load(); }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  std::atomic<bool> expired_{false};
+  std::thread thread_;  // last: starts after the members it uses
+};
+
+struct Abort {
+  const runtime::StopSource& stop;
+  const Watchdog& watchdog;
+  [[nodiscard]] bool requested() const { return stop.stop_requested() || watchdog.expired(); }
+};
+
+// ---------------------------------------------------------------- listeners
+
+// Sets a data-available listener on `reader`; removed (waiting for a running callback)
+// when this goes out of scope, so declare it after what the callback uses.
+class DataListener {
+ public:
+  DataListener(dds_entity_t reader, void* arg, void (*callback)(dds_entity_t, void*))
+      : reader_(reader) {
+    dds_listener_t* listener = dds_create_listener(arg);
+    dds_lset_data_available(listener, callback);
+    const dds_return_t rc = dds_set_listener(reader, listener);
+    dds_delete_listener(listener);  // the reader keeps a copy
+    dds::check(rc, "set data-available listener");
+  }
+  DataListener(const DataListener&) = delete;
+  DataListener& operator=(const DataListener&) = delete;
+  ~DataListener() { (void)dds_set_listener(reader_, nullptr); }
+
+ private:
+  dds_entity_t reader_;
+};
+
+// Listener callbacks run on Cyclone's threads: nothing may escape them.
+template <class Fn>
+void guarded_callback(Fn&& fn) noexcept {
+  try {
+    fn();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_latency: listener: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "bench_latency: listener: unknown exception\n");
+  }
+}
+
+// ---------------------------------------------------------------- floor: ping-pong
+
+struct Echo {
+  dds::Reader<armstack_CancelRequest>* ping = nullptr;
+  dds_entity_t pong = 0;
+};
+
+void on_ping(dds_entity_t, void* arg) {
+  auto* echo = static_cast<Echo*>(arg);
+  guarded_callback([&] {
+    echo->ping->take_each([&](const armstack_CancelRequest& s, const dds_sample_info_t&) {
+      (void)dds_write(echo->pong, &s);  // unchanged: the stamp is the ping's
+    });
+  });
+}
+
+// The echo side (`--echo DOMAIN`): answers until SIGTERM or until its parent goes.
+int run_echo(uint32_t domain) {
+  runtime::StopSource stop;
+  runtime::SignalStopper signals(stop);
+  const pid_t parent = ::getppid();
+  dds::Participant participant(dds::DomainOptions{domain, {}});
+  dds::Reader<armstack_CancelRequest> ping(participant, kPingTopic, dds::profile("request"));
+  dds::Writer<armstack_CancelRequest> pong(participant, kPongTopic, dds::profile("request"));
+  Echo echo{&ping, pong.handle()};
+  DataListener listener(ping.handle(), &echo, on_ping);
+  while (!stop.wait_for(500ms)) {
+    if (::getppid() != parent) break;
+  }
+  return 0;
+}
+
+struct PingPong {
+  dds::Reader<armstack_CancelRequest>* pong = nullptr;
+  dds_entity_t ping = 0;
+  int warmup = 0;
+  int total = 0;
+  std::mutex mutex;
+  std::condition_variable cv;
+  uint64_t expected = 0;  // id of the ping in flight
+  int received = 0;
+  int kicks = 0;
+  Clock::time_point last_progress;
+  std::vector<double> rtt_us;
+
+  [[nodiscard]] bool done() const { return received >= warmup + total; }
+  void send_locked() {
+    armstack_CancelRequest s{};
+    s.goal_id = ++expected;
+    s.stamp.seq = expected;
+    s.stamp.source_time_ns = dds_time();
+    (void)dds_write(ping, &s);
+  }
+};
+
+void on_pong(dds_entity_t, void* arg) {
+  auto* pp = static_cast<PingPong*>(arg);
+  guarded_callback([&] {
+    pp->pong->take_each([&](const armstack_CancelRequest& s, const dds_sample_info_t&) {
+      const int64_t now = dds_time();
+      std::lock_guard lock(pp->mutex);
+      if (s.goal_id != pp->expected || pp->done()) return;  // a late answer to a re-sent ping
+      if (++pp->received > pp->warmup) pp->rtt_us.push_back(us(now - s.stamp.source_time_ns));
+      pp->last_progress = Clock::now();
+      if (pp->done()) {
+        pp->cv.notify_all();
+      } else {
+        pp->send_locked();
+      }
+    });
+  });
+}
+
+struct Floor {
+  double rtt_p50_us = 0;
+  double rtt_p99_us = 0;
+  double one_way_us = 0;
+  int round_trips = 0;
+  int resent = 0;
+};
+
+Floor measure_floor(const dds::Participant& participant, const Paths& paths, int round_trips,
+                    const Abort& abort) {
+  const uint32_t domain = participant.domain_id();
+  dds::Writer<armstack_CancelRequest> ping(participant, kPingTopic, dds::profile("request"));
+  dds::Reader<armstack_CancelRequest> pong(participant, kPongTopic, dds::profile("request"));
+  PingPong pp;
+  pp.pong = &pong;
+  pp.ping = ping.handle();
+  pp.warmup = kFloorWarmup;
+  pp.total = round_trips;
+  pp.rtt_us.reserve(static_cast<size_t>(round_trips));
+  DataListener listener(pong.handle(), &pp, on_pong);
+  // The echo writes nothing on stdout; send whatever it says to stderr.
+  Child echo(runtime::spawn({{paths.self.string(), "--echo", std::to_string(domain)},
+                             {},
+                             STDERR_FILENO,
+                             STDERR_FILENO}),
+             "echo");
+  if (!ping.wait_for_readers(1, 20s) || !pong.wait_for_writers(1, 20s)) {
+    throw std::runtime_error("the echo process did not match bench/ping and bench/pong in 20 s");
+  }
+  {
+    std::unique_lock lock(pp.mutex);
+    pp.last_progress = Clock::now();
+    pp.send_locked();
+    const auto deadline = Clock::now() + 120s;
+    while (!pp.done()) {
+      pp.cv.wait_for(lock, 100ms);
+      if (pp.done()) break;
+      if (abort.requested() || Clock::now() > deadline) {
+        throw std::runtime_error("floor ping-pong did not finish (" + std::to_string(pp.received) +
+                                 " round trips)");
+      }
+      if (echo.poll()) throw std::runtime_error("the echo process exited");
+      // A ping or pong lost before both sides matched each other: send a new one.
+      if (Clock::now() - pp.last_progress > 200ms) {
+        ++pp.kicks;
+        pp.last_progress = Clock::now();
+        pp.send_locked();
+      }
+    }
+  }
+  const int code = echo.stop(5s);
+  if (code != 0) std::cerr << "bench_latency: echo exited with " << code << "\n";
+  std::lock_guard lock(pp.mutex);
+  Floor f;
+  f.rtt_p50_us = percentile(pp.rtt_us, 0.50);
+  f.rtt_p99_us = percentile(pp.rtt_us, 0.99);
+  f.one_way_us = f.rtt_p50_us / 2;
+  f.round_trips = static_cast<int>(pp.rtt_us.size());
+  f.resent = pp.kicks;
+  return f;
+}
+
+// ---------------------------------------------------------------- stack: observer
+
+// What the observer saw of the goal in flight (times in ns, dds_time()).
+struct GoalTrace {
+  int64_t goal = 0;
+  int64_t cartesian = 0, cartesian_rx = 0;
+  int64_t joint = 0, joint_rx = 0;
+  int64_t command = 0, command_rx = 0;
+  bool has_cartesian = false, has_joint = false, has_command = false;
+  bool goal_stamp_matches = true;  // trajectories carry the goal's stamp back
+};
+
+struct Observer {
+  dds::Reader<armstack_CartesianTrajectory>* cartesian = nullptr;
+  dds::Reader<armstack_JointTrajectory>* joint = nullptr;
+  dds::Reader<armstack_MotorCommand>* commands = nullptr;
+  std::mutex mutex;
+  uint64_t goal_id = 0;
+  GoalTrace trace;
+  uint64_t commands_seen = 0;
+
+  void start(uint64_t id) {
+    std::lock_guard lock(mutex);
+    goal_id = id;
+    trace = {};
+  }
+};
+
+void on_cartesian(dds_entity_t, void* arg) {
+  auto* o = static_cast<Observer*>(arg);
+  guarded_callback([&] {
+    o->cartesian->take_each([&](const armstack_CartesianTrajectory& t, const dds_sample_info_t&) {
+      const int64_t now = dds_time();
+      std::lock_guard lock(o->mutex);
+      if (t.goal_id != o->goal_id || o->trace.has_cartesian) return;
+      o->trace.has_cartesian = true;
+      o->trace.cartesian = t.stamp.source_time_ns;
+      o->trace.cartesian_rx = now;
+      if (o->trace.goal != 0 && t.goal_stamp.source_time_ns != o->trace.goal) {
+        o->trace.goal_stamp_matches = false;
+      }
+    });
+  });
+}
+
+void on_joint(dds_entity_t, void* arg) {
+  auto* o = static_cast<Observer*>(arg);
+  guarded_callback([&] {
+    o->joint->take_each([&](const armstack_JointTrajectory& t, const dds_sample_info_t&) {
+      const int64_t now = dds_time();
+      std::lock_guard lock(o->mutex);
+      if (t.goal_id != o->goal_id || o->trace.has_joint) return;
+      o->trace.has_joint = true;
+      o->trace.joint = t.stamp.source_time_ns;
+      o->trace.joint_rx = now;
+    });
+  });
+}
+
+void on_command(dds_entity_t, void* arg) {
+  auto* o = static_cast<Observer*>(arg);
+  guarded_callback([&] {
+    o->commands->take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {
+      const int64_t now = dds_time();
+      std::lock_guard lock(o->mutex);
+      ++o->commands_seen;
+      if (c.goal_id != o->goal_id || o->trace.has_command) return;
+      o->trace.has_command = true;
+      o->trace.command = c.stamp.source_time_ns;
+      o->trace.command_rx = now;
+    });
+  });
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The last `lines` lines of `text`.
+std::string tail(const std::string& text, size_t lines) {
+  size_t at = text.size();
+  for (size_t n = 0; n <= lines; ++n) {
+    if (at == 0) return text;
+    at = text.rfind('\n', at - 1);
+    if (at == std::string::npos) return text;
+  }
+  return text.substr(at + 1);
+}
+
+std::vector<pid_t> started_pids(const std::string& output) {
+  std::vector<pid_t> pids;
+  const std::regex started(R"(started \S+ \(pid (\d+)\))");
+  for (std::sregex_iterator it(output.begin(), output.end(), started), end; it != end; ++it) {
+    pids.push_back(static_cast<pid_t>(std::stoi((*it)[1])));
+  }
+  return pids;
+}
+
+uint64_t random_base() {
+  std::random_device entropy;
+  std::mt19937_64 rng((static_cast<uint64_t>(entropy()) << 32) ^ entropy() ^
+                      static_cast<uint64_t>(::getpid()));
+  return (rng() >> 12) | 1;  // < 2^52: goal ids stay exact as JSON numbers
+}
+
+struct Samples {
+  std::vector<double> e2e, goal_to_joint;
+  std::vector<double> hop[kStackHops];
+  std::vector<double> transport_cartesian, transport_joint, transport_command;
+};
+
+Json summary(const std::vector<double>& v) {
+  return Json{{"p50", number(percentile(v, 0.5))}, {"p99", number(percentile(v, 0.99))}};
+}
+
+Json run_deployment(const dds::Participant& participant, const Paths& paths,
+                    const std::string& name, int goal_count, uint64_t& next_id, const Floor& floor,
+                    const Abort& abort, bool quiet) {
+  const fs::path deployment = paths.source / "deploy" / (name + ".pbtxt");
+  if (!fs::exists(deployment)) throw std::runtime_error("no deployment " + deployment.string());
+  const fs::path cli = paths.bin / "armstack";
+  if (::access(cli.c_str(), X_OK) != 0) {
+    throw std::runtime_error(cli.string() + " is missing: build the armstack targets first");
+  }
+  auto say = [&](const std::string& line) {
+    if (!quiet) std::cerr << "[" << name << "] " << line << std::endl;
+  };
+
+  // The client's endpoints exist before the launch, so discovery overlaps the start-up.
+  const std::string robot = kRobot;
+  dds::Writer<armstack_GoalPose> goals(participant, topics::name(robot, topics::kGoal),
+                                       dds::profile("command"));
+  dds::Reader<armstack_GoalStatus> statuses(participant, topics::name(robot, topics::kGoalStatus),
+                                            dds::profile("status"));
+  dds::Reader<armstack_CartesianTrajectory> cartesian(
+      participant, topics::name(robot, topics::kCartesianTrajectory), dds::profile("trajectory"));
+  dds::Reader<armstack_JointTrajectory> joint(
+      participant, topics::name(robot, topics::kJointTrajectory), dds::profile("trajectory"));
+  dds::QosProfile control = dds::profile("control");
+  control.name = "control_observer";
+  control.history_depth = 64;  // keep every joint's first command of a goal
+  dds::Reader<armstack_MotorCommand> commands(participant,
+                                              topics::name(robot, topics::kMotorCommand), control);
+  runtime::HealthMonitor health(participant, robot);
+  Observer observer;
+  observer.cartesian = &cartesian;
+  observer.joint = &joint;
+  observer.commands = &commands;
+  DataListener cartesian_listener(cartesian.handle(), &observer, on_cartesian);
+  DataListener joint_listener(joint.handle(), &observer, on_joint);
+  DataListener command_listener(commands.handle(), &observer, on_command);
+  dds::WaitSet waitset(participant);
+  waitset.attach(statuses.condition(), 1);
+
+  std::error_code ec;
+  fs::create_directories(paths.logs, ec);
+  const fs::path log = paths.logs / ("latency-" + name + ".log");
+  const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (log_fd < 0) throw std::runtime_error("cannot write " + log.string());
+  const auto launched = Clock::now();
+  Child launcher(runtime::spawn({{cli.string(), "launch", deployment.string(), "--domain",
+                                  std::to_string(participant.domain_id())},
+                                 {},
+                                 log_fd,
+                                 log_fd}),
+                 "armstack launch " + name, 30s);  // it stops each child within 5 s
+  ::close(log_fd);
+  say("armstack launch " + deployment.string() + " --domain " +
+      std::to_string(participant.domain_id()) + " (pid " + std::to_string(launcher.pid()) +
+      "), log " + log.string());
+
+  Json result;
+  result["hops"] = kStackHops;
+  result["goals"] = goal_count;
+
+  // Launch to ready: the launcher's own announcement, then our own view of the planner.
+  std::optional<double> ready_s, planner_ready_s;
+  const auto ready_deadline = launched + 60s;
+  while (!ready_s || !planner_ready_s) {
+    health.update();
+    const double elapsed = std::chrono::duration<double>(Clock::now() - launched).count();
+    if (!planner_ready_s && health.ready("planner")) planner_ready_s = elapsed;
+    if (!ready_s && read_text(log).find("all services ready") != std::string::npos) {
+      ready_s = elapsed;
+    }
+    if (launcher.poll()) {
+      throw std::runtime_error("armstack launch exited early (" + std::to_string(*launcher.poll()) +
+                               "):\n" + tail(read_text(log), 20));
+    }
+    if (abort.requested() || Clock::now() > ready_deadline) {
+      throw std::runtime_error("the stack was not ready within 60 s:\n" + tail(read_text(log), 20));
+    }
+    std::this_thread::sleep_for(2ms);
+  }
+  result["launch_to_ready_s"] = number(*ready_s, 1000);
+  result["launch_to_planner_ready_s"] = number(*planner_ready_s, 1000);
+  say("all services ready " + std::to_string(*ready_s) + " s after launch");
+
+  // Every observed stream connected and the controller commanding (holding) already.
+  const auto connect_deadline = Clock::now() + 10s;
+  for (;;) {
+    uint64_t seen = 0;
+    {
+      std::lock_guard lock(observer.mutex);
+      seen = observer.commands_seen;
+    }
+    if (goals.matched() > 0 && cartesian.matched() > 0 && joint.matched() > 0 &&
+        commands.matched() > 0 && statuses.matched() > 0 && seen > 0) {
+      break;
+    }
+    if (Clock::now() > connect_deadline || abort.requested()) {
+      throw std::runtime_error("stack ready but the benchmark's endpoints did not all match");
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+
+  const armstack_Vec3 targets[2] = {{0.35, 0.25, 0.55}, {0.34, 0.25, 0.55}};
+  Samples samples;
+  int lost = 0, failed = 0, incomplete = 0, stamp_mismatch = 0;
+  std::map<std::string, int> outcomes;
+  // The final status comes from the controller's 1 kHz tick: a goal sent right after it
+  // would always reach the controller at the same phase of its loop. A random delay of
+  // [0, 1) ms before each goal samples that phase uniformly.
+  std::mt19937 phase_rng(20261214);
+  std::uniform_int_distribution<int> phase_us(0, 999);
+  const auto goals_started = Clock::now();
+  for (int i = 0; i < kWarmupGoals + goal_count && !abort.requested(); ++i) {
+    const bool warmup = i < kWarmupGoals;
+    const uint64_t id = next_id++;
+    std::this_thread::sleep_for(std::chrono::microseconds(phase_us(phase_rng)));
+    observer.start(id);
+    armstack_GoalPose goal{};
+    goal.goal_id = id;
+    goal.position = targets[i % 2];
+    goal.duration_s = kMoveDuration;
+    goal.mode = armstack_TRAJ_STRETCH;
+    goal.motion = armstack_MOTION_LIN;
+    goal.time_law = armstack_LAW_QUINTIC;
+    goals.write(goal);
+    {
+      std::lock_guard lock(observer.mutex);
+      observer.trace.goal = goal.stamp.source_time_ns;
+    }
+    // Wait for the end: the planner's "succeeded" (after every controller's), or any
+    // stage's rejected/aborted/preempted.
+    std::optional<std::string> outcome;
+    const auto deadline = Clock::now() + (warmup ? kWarmupGoalTimeout : kGoalTimeout);
+    while (!outcome && Clock::now() < deadline && !abort.requested()) {
+      waitset.wait(50ms);
+      statuses.take_each([&](const armstack_GoalStatus& s, const dds_sample_info_t&) {
+        if (s.goal_id != id || outcome) return;
+        const std::string_view stage(s.stage);
+        if (s.state == armstack_GOAL_SUCCEEDED && stage == "planner") {
+          outcome = "succeeded";
+        } else if (s.state == armstack_GOAL_REJECTED) {
+          outcome = "rejected by " + std::string(stage) + ": " + s.text;
+        } else if (s.state == armstack_GOAL_ABORTED) {
+          outcome = "aborted by " + std::string(stage) + ": " + s.text;
+        } else if (s.state == armstack_GOAL_PREEMPTED) {
+          outcome = "preempted (" + std::string(stage) + ")";
+        }
+      });
+    }
+    GoalTrace t;
+    {
+      std::lock_guard lock(observer.mutex);
+      t = observer.trace;
+    }
+    if (warmup) {
+      if (!outcome || *outcome != "succeeded") {
+        say("warm-up goal " + std::to_string(i + 1) + ": " + outcome.value_or("no final status"));
+      }
+      continue;
+    }
+    if (!outcome) {
+      ++lost;
+      say("goal " + std::to_string(id) + ": no final status within 5 s (lost)");
+      continue;
+    }
+    if (*outcome != "succeeded") {
+      ++failed;
+      ++outcomes[outcome->substr(0, outcome->find(':'))];
+      if (failed <= 5) say("goal " + std::to_string(id) + ": " + *outcome);
+    }
+    if (!t.has_cartesian || !t.has_joint || !t.has_command) {
+      ++incomplete;
+      continue;
+    }
+    if (!t.goal_stamp_matches) ++stamp_mismatch;
+    samples.e2e.push_back(us(t.command - t.goal));
+    samples.goal_to_joint.push_back(us(t.joint - t.goal));
+    samples.hop[0].push_back(us(t.cartesian - t.goal));
+    samples.hop[1].push_back(us(t.joint - t.cartesian));
+    samples.hop[2].push_back(us(t.command - t.joint));
+    samples.transport_cartesian.push_back(us(t.cartesian_rx - t.cartesian));
+    samples.transport_joint.push_back(us(t.joint_rx - t.joint));
+    samples.transport_command.push_back(us(t.command_rx - t.command));
+    const int done = i + 1 - kWarmupGoals;
+    if (done % 100 == 0) say(std::to_string(done) + "/" + std::to_string(goal_count) + " goals");
+  }
+  const double goals_s = std::chrono::duration<double>(Clock::now() - goals_started).count();
+
+  // Shut down: SIGTERM to the launcher, which stops its children in reverse order.
+  const int launcher_code = launcher.stop(30s);
+  const std::string output = read_text(log);
+  std::vector<pid_t> left;
+  for (pid_t pid : started_pids(output)) {
+    if (alive(pid)) left.push_back(pid);
+  }
+  for (pid_t pid : left) {  // started by our launcher: stop them by PID, report them
+    std::cerr << "bench_latency: pid " << pid << " started by the launcher is still running\n";
+    ::kill(pid, SIGTERM);
+  }
+  if (abort.requested()) throw std::runtime_error("stopped before the end of " + name);
+
+  const double e2e_p50 = percentile(samples.e2e, 0.5);
+  result["measured"] = samples.e2e.size();
+  result["lost"] = lost;
+  result["failed"] = failed;
+  if (!outcomes.empty()) result["failed_by"] = outcomes;
+  result["incomplete"] = incomplete;
+  result["e2e_p50_us"] = number(e2e_p50);
+  result["e2e_p99_us"] = number(percentile(samples.e2e, 0.99));
+  Json hop_p50, hop_p99, hop_ratio;
+  for (int h = 0; h < kStackHops; ++h) {
+    const double p50 = percentile(samples.hop[h], 0.5);
+    hop_p50[kHopNames[h]] = number(p50);
+    hop_p99[kHopNames[h]] = number(percentile(samples.hop[h], 0.99));
+    hop_ratio[kHopNames[h]] = number(p50 / floor.one_way_us);
+  }
+  result["hop_p50_us"] = hop_p50;
+  result["hop_p99_us"] = hop_p99;
+  result["hop_ratio_to_floor"] = hop_ratio;
+  result["e2e_ratio_to_floor"] = number(e2e_p50 / (kStackHops * floor.one_way_us));
+  result["goal_to_joint_trajectory_p50_us"] = number(percentile(samples.goal_to_joint, 0.5));
+  result["transport_us"] = Json{{"cartesian_trajectory", summary(samples.transport_cartesian)},
+                                {"joint_trajectory", summary(samples.transport_joint)},
+                                {"motor_command", summary(samples.transport_command)}};
+  if (stamp_mismatch > 0) result["goal_stamp_mismatches"] = stamp_mismatch;
+  result["goals_wall_s"] = number(goals_s, 1000);
+  result["launcher_exit_code"] = launcher_code;
+  result["left_running"] = left;
+  result["log"] = log.string();
+  say("done: " + std::to_string(samples.e2e.size()) + " measured, " + std::to_string(lost) +
+      " lost, launcher exit " + std::to_string(launcher_code));
+  return result;
+}
+
+// ---------------------------------------------------------------- output
+
+std::string cell(const Json& v, int decimals = 1) {
+  if (!v.is_number()) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v.get<double>());
+  return b;
+}
+
+void print_table(const Json& out) {
+  std::printf("Cyclone DDS floor (two processes, listener echo, default loopback config):\n");
+  std::printf("  %d round trips: RTT p50 %s us, p99 %s us -> one-way floor %s us\n\n",
+              out["floor_round_trips"].get<int>(), cell(out["floor_rtt_p50_us"]).c_str(),
+              cell(out["floor_rtt_p99_us"]).c_str(), cell(out["floor_one_way_us"], 2).c_str());
+  std::printf("%-12s %8s %6s %5s %5s %10s %10s %14s %14s %16s %8s\n", "deployment", "ready_s",
+              "meas.", "lost", "fail", "e2e_p50", "e2e_p99", "goal>planner", "planner>ik",
+              "ik>controller", "e2e/fl");
+  for (const auto& [name, d] : out["deployments"].items()) {
+    const auto& h = d["hop_p50_us"];
+    std::printf("%-12s %8s %6d %5d %5d %10s %10s %14s %14s %16s %8s\n", name.c_str(),
+                cell(d["launch_to_ready_s"], 3).c_str(), d["measured"].get<int>(),
+                d["lost"].get<int>(), d["failed"].get<int>(), cell(d["e2e_p50_us"]).c_str(),
+                cell(d["e2e_p99_us"]).c_str(), cell(h["goal_to_planner"]).c_str(),
+                cell(h["planner_to_ik"]).c_str(), cell(h["ik_to_controller"]).c_str(),
+                cell(d["e2e_ratio_to_floor"], 2).c_str());
+  }
+  std::printf("\nhop p50 / one-way floor, and transport (publish -> reception here) p50:\n");
+  for (const auto& [name, d] : out["deployments"].items()) {
+    const auto& r = d["hop_ratio_to_floor"];
+    const auto& t = d["transport_us"];
+    std::printf(
+        "  %-12s hops %s / %s / %s x floor; transport cartesian %s, joint %s, motor %s us\n",
+        name.c_str(), cell(r["goal_to_planner"]).c_str(), cell(r["planner_to_ik"]).c_str(),
+        cell(r["ik_to_controller"]).c_str(), cell(t["cartesian_trajectory"]["p50"]).c_str(),
+        cell(t["joint_trajectory"]["p50"]).c_str(), cell(t["motor_command"]["p50"]).c_str());
+  }
+  std::printf("\nratio_to_floor (per_service e2e p50 / (%d x one-way floor)): %s (goal: <= 2)\n",
+              kStackHops, cell(out["ratio_to_floor"], 2).c_str());
+  if (out["deployments"].contains("all_in_one")) {
+    std::printf("all_in_one e2e p50: %s us (goal: < 50 us)\n",
+                cell(out["deployments"]["all_in_one"]["e2e_p50_us"]).c_str());
+  }
+}
+
+int run(const Options& o) {
+  const Paths paths = find_paths();
+  for (const auto& name : o.deployments) {
+    if (name.empty() || name.find_first_of("/.") != std::string::npos ||
+        !fs::exists(paths.source / "deploy" / (name + ".pbtxt"))) {
+      std::cerr << "bench_latency: no deployment '" << name << "' in "
+                << (paths.source / "deploy").string() << "\n";
+      return 1;
+    }
+  }
+  // Signals first, before any thread exists (DDS's included).
+  runtime::StopSource stop;
+  runtime::SignalStopper signals(stop);
+  const double limit = o.time_limit_s > 0
+                           ? o.time_limit_s
+                           : 300.0 + 2.0 * o.goals * static_cast<double>(o.deployments.size());
+  Watchdog watchdog(std::chrono::seconds(static_cast<int64_t>(limit)));
+  const Abort abort{stop, watchdog};
+
+  DomainLock lock;
+  uint32_t domain = 0;
+  if (o.domain) {
+    domain = *o.domain;
+    if (!lock.try_lock(paths.locks, domain)) {
+      std::cerr << "bench_latency: domain " << domain << " is locked by a test; using it anyway\n";
+    }
+  } else {
+    const uint32_t first = 200 + static_cast<uint32_t>(::getpid()) % 30;
+    domain = first;
+    for (uint32_t k = 0; k < 30; ++k) {
+      const uint32_t candidate = 200 + (first - 200 + k) % 30;
+      if (lock.try_lock(paths.locks, candidate)) {
+        domain = candidate;
+        break;
+      }
+    }
+  }
+
+  dds::Participant participant(dds::DomainOptions{domain, {}});
+  if (!o.json) std::cerr << "bench_latency: domain " << domain << "\n";
+  const Floor floor = measure_floor(participant, paths, o.round_trips, abort);
+  if (!o.json) {
+    std::cerr << "floor: RTT p50 " << floor.rtt_p50_us << " us over " << floor.round_trips
+              << " round trips\n";
+  }
+
+  Json out;
+  out["floor_one_way_us"] = number(floor.one_way_us, 1000);
+  out["floor_rtt_p50_us"] = number(floor.rtt_p50_us);
+  out["floor_rtt_p99_us"] = number(floor.rtt_p99_us);
+  out["floor_round_trips"] = floor.round_trips;
+  out["floor_method"] =
+      "two processes, reliable 'request' QoS, listener echo replying in its callback, "
+      "default loopback config; one-way = RTT p50 / 2";
+  out["goals"] = o.goals;
+  out["domain"] = domain;
+  Json deployments = Json::object();
+  uint64_t next_id = random_base();
+  for (const auto& name : o.deployments) {
+    deployments[name] =
+        run_deployment(participant, paths, name, o.goals, next_id, floor, abort, false);
+  }
+  out["deployments"] = deployments;
+  if (deployments.contains("per_service") && deployments["per_service"]["e2e_p50_us"].is_number()) {
+    out["ratio_to_floor"] = number(deployments["per_service"]["e2e_p50_us"].get<double>() /
+                                   (kStackHops * floor.one_way_us));
+  } else {
+    out["ratio_to_floor"] = nullptr;
+  }
+  out["ratio_definition"] = "per_service e2e p50 / (hops x floor_one_way_us), hops = 3";
+  if (o.json) {
+    std::cout << out.dump() << std::endl;
+  } else {
+    print_table(out);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace armstack::bench
+
+int main(int argc, char** argv) {
+  int code = 0;
+  const auto options = armstack::bench::parse(argc, argv, code);
+  if (!options) return code;
+  try {
+    if (options->echo_domain) return armstack::bench::run_echo(*options->echo_domain);
+    return armstack::bench::run(*options);
+  } catch (const std::exception& e) {
+    std::cerr << "bench_latency: " << e.what() << "\n";
+    return 2;
+  }
+}
