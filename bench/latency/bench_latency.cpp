@@ -31,8 +31,8 @@
 #include <dds/dds.h>
 #include <fcntl.h>
 #include <signal.h>
-#include <sys/file.h>
-#include <sys/stat.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -42,6 +42,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -187,7 +188,6 @@ struct Paths {
   fs::path bin;     // build/bin
   fs::path source;  // the source tree
   fs::path logs;    // build/bench-logs
-  fs::path locks;   // build/test-locks (shared with the tests' domain locks)
 };
 
 Paths find_paths() {
@@ -196,12 +196,12 @@ Paths find_paths() {
   p.bin = p.self.parent_path();
   p.source = ARMSTACK_SOURCE_DIR;
   p.logs = p.bin.parent_path() / "bench-logs";
-  p.locks = p.bin.parent_path() / "test-locks";
   return p;
 }
 
-// Holds build/test-locks/domain-D like the tests do, so a test run in this build tree
-// never picks the same domain while the benchmark runs.
+// Takes a domain id the way the tests do (tests/support/src/test_domain.cpp): an abstract
+// Unix socket named armstack-test-domain-<id>, machine-wide and freed when we exit, so no
+// test run picks the benchmark's domain while it runs (and the benchmark avoids theirs).
 class DomainLock {
  public:
   DomainLock() = default;
@@ -210,16 +210,19 @@ class DomainLock {
   ~DomainLock() {
     if (fd_ >= 0) ::close(fd_);
   }
-  bool try_lock(const fs::path& dir, uint32_t id) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    const std::string path = (dir / ("domain-" + std::to_string(id))).string();
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  bool try_lock(uint32_t id) {
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
     if (fd < 0) return true;  // cannot coordinate; use the domain anyway
-    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    const std::string name = "armstack-test-domain-" + std::to_string(id);
+    std::memcpy(address.sun_path + 1, name.data(), name.size());  // leading NUL: abstract
+    const auto length = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size());
+    if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), length) != 0) {
       ::close(fd);
       return false;
     }
+    if (fd_ >= 0) ::close(fd_);
     fd_ = fd;
     return true;
   }
@@ -898,9 +901,14 @@ std::string cell(const Json& v, int decimals = 1) {
 
 void print_table(const Json& out) {
   std::printf("Cyclone DDS floor (two processes, listener echo, default loopback config):\n");
-  std::printf("  %d round trips: RTT p50 %s us, p99 %s us -> one-way floor %s us\n\n",
-              out["floor_round_trips"].get<int>(), cell(out["floor_rtt_p50_us"]).c_str(),
-              cell(out["floor_rtt_p99_us"]).c_str(), cell(out["floor_one_way_us"], 2).c_str());
+  for (const auto& f : out["floor_measurements"]) {
+    std::printf("  before %-12s %d round trips: RTT p50 %s us, p99 %s us -> one-way %s us\n",
+                f["before"].get<std::string>().c_str(), f["round_trips"].get<int>(),
+                cell(f["rtt_p50_us"]).c_str(), cell(f["rtt_p99_us"]).c_str(),
+                cell(f["one_way_us"], 2).c_str());
+  }
+  std::printf("  floor used for ratio_to_floor: %s us one-way\n\n",
+              cell(out["floor_one_way_us"], 2).c_str());
   std::printf("%-12s %8s %6s %5s %5s %10s %10s %14s %14s %16s %8s\n", "deployment", "ready_s",
               "meas.", "lost", "fail", "e2e_p50", "e2e_p99", "goal>planner", "planner>ik",
               "ik>controller", "e2e/fl");
@@ -954,15 +962,16 @@ int run(const Options& o) {
   uint32_t domain = 0;
   if (o.domain) {
     domain = *o.domain;
-    if (!lock.try_lock(paths.locks, domain)) {
-      std::cerr << "bench_latency: domain " << domain << " is locked by a test; using it anyway\n";
+    if (!lock.try_lock(domain)) {
+      std::cerr << "bench_latency: domain " << domain
+                << " is taken by a test run; using it anyway\n";
     }
   } else {
     const uint32_t first = 200 + static_cast<uint32_t>(::getpid()) % 30;
     domain = first;
     for (uint32_t k = 0; k < 30; ++k) {
       const uint32_t candidate = 200 + (first - 200 + k) % 30;
-      if (lock.try_lock(paths.locks, candidate)) {
+      if (lock.try_lock(candidate)) {
         domain = candidate;
         break;
       }
@@ -971,32 +980,49 @@ int run(const Options& o) {
 
   dds::Participant participant(dds::DomainOptions{domain, {}});
   if (!o.json) std::cerr << "bench_latency: domain " << domain << "\n";
-  const Floor floor = measure_floor(participant, paths, o.round_trips, abort);
-  if (!o.json) {
-    std::cerr << "floor: RTT p50 " << floor.rtt_p50_us << " us over " << floor.round_trips
-              << " round trips\n";
+  // The machine is shared: the floor is measured again right before each deployment, and
+  // each deployment's ratios use the floor measured next to it.
+  auto floor_json = [](const Floor& f) {
+    return Json{{"one_way_us", number(f.one_way_us, 1000)},
+                {"rtt_p50_us", number(f.rtt_p50_us)},
+                {"rtt_p99_us", number(f.rtt_p99_us)},
+                {"round_trips", f.round_trips},
+                {"pings_resent", f.resent}};
+  };
+  Json deployments = Json::object();
+  Json floor_measurements = Json::array();
+  std::optional<Floor> main_floor;
+  uint64_t next_id = random_base();
+  for (const auto& name : o.deployments) {
+    const Floor floor = measure_floor(participant, paths, o.round_trips, abort);
+    if (!o.json) {
+      std::cerr << "floor before " << name << ": RTT p50 " << floor.rtt_p50_us << " us over "
+                << floor.round_trips << " round trips\n";
+    }
+    floor_measurements.push_back(floor_json(floor));
+    floor_measurements.back()["before"] = name;
+    if (!main_floor || name == "per_service") main_floor = floor;
+    deployments[name] =
+        run_deployment(participant, paths, name, o.goals, next_id, floor, abort, false);
+    deployments[name]["floor_one_way_us"] = number(floor.one_way_us, 1000);
   }
 
   Json out;
-  out["floor_one_way_us"] = number(floor.one_way_us, 1000);
-  out["floor_rtt_p50_us"] = number(floor.rtt_p50_us);
-  out["floor_rtt_p99_us"] = number(floor.rtt_p99_us);
-  out["floor_round_trips"] = floor.round_trips;
+  out["floor_one_way_us"] = number(main_floor->one_way_us, 1000);
+  out["floor_rtt_p50_us"] = number(main_floor->rtt_p50_us);
+  out["floor_rtt_p99_us"] = number(main_floor->rtt_p99_us);
+  out["floor_round_trips"] = main_floor->round_trips;
   out["floor_method"] =
       "two processes, reliable 'request' QoS, listener echo replying in its callback, "
-      "default loopback config; one-way = RTT p50 / 2";
+      "default loopback config; one-way = RTT p50 / 2; measured right before each "
+      "deployment, the top-level one before per_service";
+  out["floor_measurements"] = floor_measurements;
   out["goals"] = o.goals;
   out["domain"] = domain;
-  Json deployments = Json::object();
-  uint64_t next_id = random_base();
-  for (const auto& name : o.deployments) {
-    deployments[name] =
-        run_deployment(participant, paths, name, o.goals, next_id, floor, abort, false);
-  }
   out["deployments"] = deployments;
   if (deployments.contains("per_service") && deployments["per_service"]["e2e_p50_us"].is_number()) {
     out["ratio_to_floor"] = number(deployments["per_service"]["e2e_p50_us"].get<double>() /
-                                   (kStackHops * floor.one_way_us));
+                                   (kStackHops * main_floor->one_way_us));
   } else {
     out["ratio_to_floor"] = nullptr;
   }

@@ -44,7 +44,8 @@ TEST(CliIk, FkOfEverySolutionIsTheTarget) {
   const auto r = cli({"ik", "--d1", "0.4", "--d2", "0.35", "--d3", "0.3", "--xyz", "0.3", "-0.2",
                       "0.3", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const auto& s : json::parse(r.out)["solutions"]) {
+  const json answer = json::parse(r.out);  // outlives the loop (a temporary would not)
+  for (const auto& s : answer["solutions"]) {
     EXPECT_FALSE(s.contains("qd"));
     const auto q = s["q"].get<std::vector<double>>();
     const auto f = cli({"fk", "--d1", "0.4", "--d2", "0.35", "--d3", "0.3", "--q",

@@ -143,7 +143,7 @@ void validate(const RobotConfig& robot, const SourceMap& map) {
     problems.add(map.file(), "no geometry: add an arm3r { … } or a five_bar { … } block");
   }
   if (expected_joints != 0 && robot.joint_count() != expected_joints) {
-    problems.add(map.file(), "a " + std::string(r.has_arm3r() ? "arm3r" : "five_bar") +
+    problems.add(map.file(), std::string(r.has_arm3r() ? "an arm3r" : "a five_bar") +
                                  " robot needs " + std::to_string(expected_joints) +
                                  " joints { … } blocks, found " +
                                  std::to_string(robot.joint_count()));

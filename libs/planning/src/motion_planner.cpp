@@ -382,7 +382,9 @@ kinematics::Expected<PlannedMotion> MotionPlanner::plan(const MotionRequest& req
     if (req.duration > 0 && stretched.empty()) {
       stretched = fmt::format(" (stretched from {:.3f} s: {})", req.duration, v.describe(robot_));
     }
-    duration *= std::max(v.ratio * (1 + 1e-6), 1.001);
+    // From rest the laws scale exactly with the duration; from a moving
+    // reference the start velocity is fixed, so step by at least 2%.
+    duration *= std::max(v.ratio * (1 + 1e-6), req.start.moving() ? 1.02 : 1.001);
     if (duration > max_duration_) {
       return Error{ErrorCode::out_of_limits,
                    fmt::format("no move within the limits shorter than the maximum {:.1f} s: {}",

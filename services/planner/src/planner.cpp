@@ -144,8 +144,9 @@ planning::StartState Planner::start_state(int64_t& start_time_ns) {
   start_time_ns = 0;
   joint_states_.update();
   if (active_) {
-    const int64_t lead_ns =
-        static_cast<int64_t>(robot_.proto.planner().preempt_lead_s() * 1e9);
+    const double lead_s =
+        std::max(robot_.proto.planner().preempt_lead_s(), 2 * planning_time_s_ + 0.005);
+    const auto lead_ns = static_cast<int64_t>(lead_s * 1e9);
     const int64_t switch_ns = dds_time() + lead_ns;
     const double tau = static_cast<double>(switch_ns - active_->start_wall_ns) * 1e-9;
     if (tau < active_->joints.duration()) {
@@ -166,23 +167,36 @@ std::string Planner::start_motion(const MoveRequest& move) {
     reject(move.id, armstack_REASON_NOT_READY, not_ready_);
     return not_ready_;
   }
+  // A preemption takes over at a set instant; planning that ends after it
+  // would make the arm jump, so plan again from a later instant (the lead
+  // follows the planning time just measured).
   int64_t start_time_ns = 0;
-  const planning::StartState start = start_state(start_time_ns);
-  planning::MotionRequest request;
-  request.start = start;
-  request.target = move.target;
-  request.motion = move.motion;
-  request.law = move.law;
-  request.duration = move.duration;
-  request.on_limit = move.on_limit;
-  const auto plan = planner_.plan(request);
-  if (!plan) {
-    reject(move.id, reason_for(plan.error().code), plan.error().message);
-    return plan.error().message;
+  planning::StartState start;
+  std::optional<kinematics::Expected<planning::PlannedMotion>> plan;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    start = start_state(start_time_ns);
+    planning::MotionRequest request;
+    request.start = start;
+    request.target = move.target;
+    request.motion = move.motion;
+    request.law = move.law;
+    request.duration = move.duration;
+    request.on_limit = move.on_limit;
+    const auto planning_started = Clock::now();
+    plan = planner_.plan(request);
+    const double took = std::chrono::duration<double>(Clock::now() - planning_started).count();
+    planning_time_s_ = std::max(0.9 * planning_time_s_, took);
+    if (start_time_ns == 0 || dds_time() + 2'000'000 < start_time_ns) break;
+    log_->warn("goal {}: planning took {:.1f} ms, past the take-over time; planning again further ahead",
+               move.id, took * 1e3);
   }
-  log_->info("goal {} accepted: {}", move.id, plan->summary);
-  status_.publish(move.id, armstack_GOAL_ACCEPTED, armstack_REASON_NONE, plan->summary);
-  publish(move, *plan, start, start_time_ns);
+  if (!*plan) {
+    reject(move.id, reason_for(plan->error().code), plan->error().message);
+    return plan->error().message;
+  }
+  log_->info("goal {} accepted: {}", move.id, (*plan)->summary);
+  status_.publish(move.id, armstack_GOAL_ACCEPTED, armstack_REASON_NONE, (*plan)->summary);
+  publish(move, **plan, start, start_time_ns);
   return {};
 }
 

@@ -88,6 +88,9 @@ class Planner final : public runtime::Service {
   runtime::HealthMonitor downstream_;
   std::string not_ready_;  // why goals cannot be served now; empty when ready
   std::optional<ActivePlan> active_;
+  // Longest recent planning time, s: a preemption takes over at least twice
+  // this far ahead, so its trajectory arrives before it is due.
+  double planning_time_s_ = 0;
   // Numbers every published plan so the controller drops stale ones. Starts
   // at the wall-clock microsecond of start-up: a restarted planner counts on
   // above its predecessor.
