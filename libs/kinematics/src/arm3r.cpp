@@ -23,56 +23,6 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr const char* kJointNames[3] = {"phi10", "phi20", "theta"};
 
-std::optional<Error> check_limits(const JointLimits3* limits) {
-  if (limits == nullptr) return std::nullopt;
-  if (!limits->lower.allFinite() || !limits->upper.allFinite()) {
-    return detail::make_error(ErrorCode::invalid_input, "joint limits are not finite");
-  }
-  for (int i = 0; i < 3; ++i) {
-    if (limits->lower[i] > limits->upper[i]) {
-      Error e = detail::make_error(
-          ErrorCode::invalid_input,
-          std::string("joint ") + std::to_string(i) + " (" + kJointNames[i] + ") lower limit " +
-              num(limits->lower[i]) + " rad exceeds upper limit " + num(limits->upper[i]) + " rad");
-      e.joint = i;
-      return e;
-    }
-  }
-  return std::nullopt;
-}
-
-std::optional<Error> check_request(const Arm3RIkRequest& request) {
-  if (!request.position.allFinite()) {
-    return detail::make_error(
-        ErrorCode::invalid_input,
-        "target position " + detail::describe_vector(request.position) + " is not finite");
-  }
-  if (request.velocity && !request.velocity->allFinite()) {
-    return detail::make_error(
-        ErrorCode::invalid_input,
-        "target velocity " + detail::describe_vector(*request.velocity) + " is not finite");
-  }
-  if (request.acceleration && !request.acceleration->allFinite()) {
-    return detail::make_error(
-        ErrorCode::invalid_input,
-        "target acceleration " + detail::describe_vector(*request.acceleration) + " is not finite");
-  }
-  if (request.acceleration && !request.velocity) {
-    return detail::make_error(ErrorCode::invalid_input,
-                              "an acceleration was given without a velocity");
-  }
-  if (!std::isfinite(request.seed_yaw)) {
-    return detail::make_error(ErrorCode::invalid_input,
-                              "seed yaw " + num(request.seed_yaw) + " is not finite");
-  }
-  if (!std::isfinite(request.singular_tolerance) || request.singular_tolerance < 0.0) {
-    return detail::make_error(
-        ErrorCode::invalid_input,
-        "singular tolerance " + num(request.singular_tolerance) + " must be finite and >= 0");
-  }
-  return std::nullopt;
-}
-
 // Per-target quantities shared by every branch.
 struct TargetFrame {
   double x, y, z;
@@ -298,8 +248,12 @@ bool better_error(const Error& a, const Error& b) {
 std::optional<Error> validate_all(const Arm3RGeometry& g, const Arm3RIkRequest& req,
                                   const JointLimits3* limits) {
   if (auto e = arm3r_check_geometry(g)) return e;
-  if (auto e = check_request(req)) return e;
-  return check_limits(limits);
+  if (auto e = detail::check_request(req)) return e;
+  if (!std::isfinite(req.seed_yaw)) {
+    return detail::make_error(ErrorCode::invalid_input,
+                              "seed yaw " + num(req.seed_yaw) + " is not finite");
+  }
+  return detail::check_limits(limits, kJointNames);
 }
 
 Expected<Arm3RIkResult> solve_all_impl(const Arm3RGeometry& g, const Arm3RIkRequest& req,

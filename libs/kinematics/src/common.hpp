@@ -2,7 +2,9 @@
 // Internal helpers shared by the solver sources (not installed).
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "armstack/kinematics/expected.hpp"
@@ -36,6 +38,52 @@ std::string describe_vector(const Eigen::Matrix<double, N, 1>& v) {
     s += num(v[i]);
   }
   return s + ")";
+}
+
+// Setup checks shared by both robots' solvers: limits (lower <= upper, all
+// finite; `names` labels the joints) and requests (finite values, an
+// acceleration only with a velocity, a usable singularity tolerance).
+template <class Limits, size_t N>
+std::optional<Error> check_limits(const Limits* limits, const char* const (&names)[N]) {
+  if (limits == nullptr) return std::nullopt;
+  if (!limits->lower.allFinite() || !limits->upper.allFinite()) {
+    return make_error(ErrorCode::invalid_input, "joint limits are not finite");
+  }
+  for (int i = 0; i < static_cast<int>(N); ++i) {
+    if (limits->lower[i] > limits->upper[i]) {
+      Error e = make_error(ErrorCode::invalid_input,
+                           std::string("joint ") + std::to_string(i) + " (" + names[i] +
+                               ") lower limit " + num(limits->lower[i]) +
+                               " rad exceeds upper limit " + num(limits->upper[i]) + " rad");
+      e.joint = i;
+      return e;
+    }
+  }
+  return std::nullopt;
+}
+
+template <class Request>
+std::optional<Error> check_request(const Request& r) {
+  if (!r.position.allFinite()) {
+    return make_error(ErrorCode::invalid_input,
+                      "target position " + describe_vector(r.position) + " is not finite");
+  }
+  if (r.velocity && !r.velocity->allFinite()) {
+    return make_error(ErrorCode::invalid_input,
+                      "target velocity " + describe_vector(*r.velocity) + " is not finite");
+  }
+  if (r.acceleration && !r.acceleration->allFinite()) {
+    return make_error(ErrorCode::invalid_input,
+                      "target acceleration " + describe_vector(*r.acceleration) + " is not finite");
+  }
+  if (r.acceleration && !r.velocity) {
+    return make_error(ErrorCode::invalid_input, "an acceleration was given without a velocity");
+  }
+  if (!std::isfinite(r.singular_tolerance) || r.singular_tolerance < 0.0) {
+    return make_error(ErrorCode::invalid_input, "singular tolerance " + num(r.singular_tolerance) +
+                                                    " must be finite and >= 0");
+  }
+  return std::nullopt;
 }
 
 }  // namespace armstack::kinematics::detail

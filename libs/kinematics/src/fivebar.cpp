@@ -35,52 +35,6 @@ Leg leg(const FiveBarGeometry& g, int i) {
   return i == 0 ? Leg{{g.l0, 0.0}, g.l1, g.l2} : Leg{{-g.l0, 0.0}, g.l4, g.l3};
 }
 
-std::optional<Error> check_limits(const JointLimits2* limits) {
-  if (limits == nullptr) return std::nullopt;
-  if (!limits->lower.allFinite() || !limits->upper.allFinite()) {
-    return detail::make_error(ErrorCode::invalid_input, "joint limits are not finite");
-  }
-  for (int i = 0; i < 2; ++i) {
-    if (limits->lower[i] > limits->upper[i]) {
-      Error e = detail::make_error(
-          ErrorCode::invalid_input,
-          std::string("joint ") + std::to_string(i) + " (" + kJointNames[i] + ") lower limit " +
-              num(limits->lower[i]) + " rad exceeds upper limit " + num(limits->upper[i]) + " rad");
-      e.joint = i;
-      return e;
-    }
-  }
-  return std::nullopt;
-}
-
-std::optional<Error> check_request(const FiveBarIkRequest& r) {
-  if (!r.position.allFinite()) {
-    return detail::make_error(
-        ErrorCode::invalid_input,
-        "target position " + detail::describe_vector(r.position) + " is not finite");
-  }
-  if (r.velocity && !r.velocity->allFinite()) {
-    return detail::make_error(
-        ErrorCode::invalid_input,
-        "target velocity " + detail::describe_vector(*r.velocity) + " is not finite");
-  }
-  if (r.acceleration && !r.acceleration->allFinite()) {
-    return detail::make_error(
-        ErrorCode::invalid_input,
-        "target acceleration " + detail::describe_vector(*r.acceleration) + " is not finite");
-  }
-  if (r.acceleration && !r.velocity) {
-    return detail::make_error(ErrorCode::invalid_input,
-                              "an acceleration was given without a velocity");
-  }
-  if (!std::isfinite(r.singular_tolerance) || r.singular_tolerance < 0.0) {
-    return detail::make_error(
-        ErrorCode::invalid_input,
-        "singular tolerance " + num(r.singular_tolerance) + " must be finite and >= 0");
-  }
-  return std::nullopt;
-}
-
 std::optional<Error> apply_limits(Eigen::Vector2d& q, const JointLimits2& limits) {
   for (int i = 0; i < 2; ++i) {
     double a = q[i];
@@ -232,8 +186,8 @@ Eigen::Matrix2d fivebar_elbows(const FiveBarGeometry& g, const Eigen::Vector2d& 
 Expected<FiveBarSolution> fivebar_solve(const FiveBarGeometry& g, const FiveBarIkRequest& req,
                                         FiveBarMode mode, const JointLimits2* limits) {
   if (auto e = fivebar_check_geometry(g)) return std::move(*e);
-  if (auto e = check_request(req)) return std::move(*e);
-  if (auto e = check_limits(limits)) return std::move(*e);
+  if (auto e = detail::check_request(req)) return std::move(*e);
+  if (auto e = detail::check_limits(limits, kJointNames)) return std::move(*e);
   if ((mode.s1 != 1 && mode.s1 != -1) || (mode.s4 != 1 && mode.s4 != -1)) {
     return detail::make_error(ErrorCode::invalid_input, "working mode signs must be +1 or -1");
   }
@@ -255,8 +209,8 @@ Expected<std::vector<FiveBarSolution>> fivebar_solve_all(const FiveBarGeometry& 
                                                          const JointLimits2* limits,
                                                          const FiveBarSolveOptions& options) {
   if (auto e = fivebar_check_geometry(g)) return std::move(*e);
-  if (auto e = check_request(req)) return std::move(*e);
-  if (auto e = check_limits(limits)) return std::move(*e);
+  if (auto e = detail::check_request(req)) return std::move(*e);
+  if (auto e = detail::check_limits(limits, kJointNames)) return std::move(*e);
   std::vector<FiveBarSolution> out;
   out.reserve(4);
   std::optional<Error> best;
