@@ -15,8 +15,12 @@ int main(int argc, char** argv) {
   return armstack::runtime::run_services_main(
       argc, argv, "allinone",
       {
-          {"motor_driver", [](const Context& c) { return std::make_unique<services::MotorDriver>(c); }, {}},
-          {"controller", [](const Context& c) { return std::make_unique<services::Controller>(c); }, {}},
+          {"motor_driver",
+           [](const Context& c) { return std::make_unique<services::MotorDriver>(c); },
+           {}},
+          {"controller",
+           [](const Context& c) { return std::make_unique<services::Controller>(c); },
+           {}},
           {"ik", [](const Context& c) { return std::make_unique<services::IkService>(c); }, {}},
           {"planner", [](const Context& c) { return std::make_unique<services::Planner>(c); }, {}},
           {"gripper", [](const Context& c) { return std::make_unique<services::Gripper>(c); },

@@ -20,8 +20,8 @@ testing::CommandResult cli(std::vector<std::string> args) {
 const std::string kArm = testing::source_path("deploy/robots/arm3r.pbtxt");
 
 TEST(CliIk, Arm3RGivesFourLabelledSolutionsWithRates) {
-  const auto r = cli({"ik", "--robot", kArm, "--xyz", "0.3", "0.2", "0.6", "--vel", "0.1", "0",
-                      "0", "--acc", "0", "0", "0.2", "--json"});
+  const auto r = cli({"ik", "--robot", kArm, "--xyz", "0.3", "0.2", "0.6", "--vel", "0.1", "0", "0",
+                      "--acc", "0", "0", "0.2", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["status"], "ok");
@@ -48,8 +48,9 @@ TEST(CliIk, FkOfEverySolutionIsTheTarget) {
   for (const auto& s : answer["solutions"]) {
     EXPECT_FALSE(s.contains("qd"));
     const auto q = s["q"].get<std::vector<double>>();
-    const auto f = cli({"fk", "--d1", "0.4", "--d2", "0.35", "--d3", "0.3", "--q",
-                        std::to_string(q[0]), std::to_string(q[1]), std::to_string(q[2]), "--json"});
+    const auto f =
+        cli({"fk", "--d1", "0.4", "--d2", "0.35", "--d3", "0.3", "--q", std::to_string(q[0]),
+             std::to_string(q[1]), std::to_string(q[2]), "--json"});
     ASSERT_EQ(f.exit_code, 0) << f.err;
     const auto xyz = json::parse(f.out)["xyz"].get<std::vector<double>>();
     // std::to_string keeps 6 decimals, so 1e-5 m is the round-trip resolution here.

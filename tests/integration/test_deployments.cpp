@@ -66,10 +66,10 @@ class Deployments : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Deployments, GoalSucceedsWithinOneMillimetre) {
   testing::TestDomain domain;
-  Process launcher({testing::bin("armstack"), "launch",
-                    testing::source_path("deploy/" + GetParam() + ".pbtxt"), "--domain",
-                    std::to_string(domain.id())},
-                   {}, logs_dir() + "/launch.log");
+  Process launcher(
+      {testing::bin("armstack"), "launch", testing::source_path("deploy/" + GetParam() + ".pbtxt"),
+       "--domain", std::to_string(domain.id())},
+      {}, logs_dir() + "/launch.log");
   ASSERT_TRUE(wait_for_output(launcher, "all services ready")) << launcher.output();
   const bool fivebar = GetParam() == "fivebar";
   const json first = fivebar ? goal(domain.id(), "fivebar", {"0.04", "0.29", "0"})
@@ -94,10 +94,10 @@ INSTANTIATE_TEST_SUITE_P(Shipped, Deployments,
 
 TEST(Launcher, RestartsACrashedServiceAndTheNextGoalSucceeds) {
   testing::TestDomain domain;
-  Process launcher({testing::bin("armstack"), "launch",
-                    testing::source_path("deploy/per_service.pbtxt"), "--domain",
-                    std::to_string(domain.id())},
-                   {}, logs_dir() + "/launch.log");
+  Process launcher(
+      {testing::bin("armstack"), "launch", testing::source_path("deploy/per_service.pbtxt"),
+       "--domain", std::to_string(domain.id())},
+      {}, logs_dir() + "/launch.log");
   ASSERT_TRUE(wait_for_output(launcher, "all services ready")) << launcher.output();
   const std::smatch match = [&] {
     static std::string out;
@@ -109,7 +109,8 @@ TEST(Launcher, RestartsACrashedServiceAndTheNextGoalSucceeds) {
   ASSERT_EQ(match.size(), 2u) << launcher.output();
   const pid_t controller = static_cast<pid_t>(std::stoi(match[1]));
   ASSERT_EQ(::kill(controller, SIGKILL), 0);  // by its PID, as the launcher reported it
-  ASSERT_TRUE(wait_for_output(launcher, "controller exited (signal 9); restarting")) << launcher.output();
+  ASSERT_TRUE(wait_for_output(launcher, "controller exited (signal 9); restarting"))
+      << launcher.output();
   ASSERT_TRUE(wait_for_output(launcher, "ready: controller (controller, pid")) << launcher.output();
   ASSERT_TRUE(wait_for_output(launcher, ", restart 1)")) << launcher.output();
   const json next = goal(domain.id(), "arm3r", {"0.3", "-0.25", "0.5"});
@@ -133,14 +134,15 @@ TEST(Launcher, DryRunPrintsThePlanAndStartsNothing) {
 TEST(Launcher, BadDeploymentsAreExplained) {
   const std::string dir = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/deployments";
   std::filesystem::create_directories(dir);
-  std::filesystem::copy(testing::source_path("deploy/robots"), dir + "/robots",
-                        std::filesystem::copy_options::recursive |
-                            std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy(
+      testing::source_path("deploy/robots"), dir + "/robots",
+      std::filesystem::copy_options::recursive | std::filesystem::copy_options::overwrite_existing);
   const std::string file = dir + "/bad.pbtxt";
   std::ofstream(file) << "name: \"bad\"\nrobots: \"robots/arm3r.pbtxt\"\n"
                          "processes { name: \"c\" services: \"controler\" }\n"
                          "processes { name: \"d\" services: \"motor_driver\" joints: 7 }\n";
-  const auto r = testing::run_command({testing::bin("armstack"), "launch", file, "--dry-run"}, {}, 30s);
+  const auto r =
+      testing::run_command({testing::bin("armstack"), "launch", file, "--dry-run"}, {}, 30s);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find(file + ":3:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("unknown service 'controler'"), std::string::npos) << r.err;
@@ -187,7 +189,9 @@ class TwoHosts : public ::testing::Test {
     }
   }
 
-  std::vector<std::string> in(const std::string& ns) { return {"/usr/sbin/ip", "netns", "exec", ns}; }
+  std::vector<std::string> in(const std::string& ns) {
+    return {"/usr/sbin/ip", "netns", "exec", ns};
+  }
 
   std::string arm_, cell_;
   std::vector<Process> launchers_;
@@ -198,9 +202,9 @@ TEST_F(TwoHosts, GoalSucceedsWithServicesSplitAcrossTwoHosts) {
   const std::string deployment = testing::source_path("deploy/two_hosts.pbtxt");
   const std::string out = logs_dir() + "/emit";
   for (const char* host : {"arm", "cell"}) {
-    const auto r = testing::run_command({testing::bin("armstack"), "deploy", "emit", deployment,
-                                         "--host", host, "-o", out},
-                                        {}, 30s);
+    const auto r = testing::run_command(
+        {testing::bin("armstack"), "deploy", "emit", deployment, "--host", host, "-o", out}, {},
+        30s);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find(".service"), std::string::npos) << r.out;
   }

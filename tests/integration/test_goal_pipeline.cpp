@@ -31,8 +31,8 @@ class Pipeline : public ::testing::Test {
     env_ = {{"ARMSTACK_DOMAIN", std::to_string(domain_.id())}};
     const std::string logs = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/logs/" +
                              ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::vector<std::string> services{"armstack_motor_driver", "armstack_controller",
-                                      "armstack_ik", "armstack_planner"};
+    std::vector<std::string> services{"armstack_motor_driver", "armstack_controller", "armstack_ik",
+                                      "armstack_planner"};
     if (robot_.proto.has_gripper()) services.emplace_back("armstack_gripper");
     if (all_in_one_) services = {"armstack_allinone"};
     for (const std::string& service : services) {
@@ -48,7 +48,8 @@ class Pipeline : public ::testing::Test {
     runtime::HealthMonitor health(*participant_, robot_.name());
     const auto deadline = std::chrono::steady_clock::now() + 20s;
     while (!health.ready("planner")) {
-      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "services not ready:\n" << logs_text();
+      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "services not ready:\n"
+                                                            << logs_text();
       health.reader().wait_for_writers(1, 100ms);
       std::this_thread::sleep_for(5ms);
       health.update();
@@ -75,7 +76,8 @@ class Pipeline : public ::testing::Test {
                extra);
   }
 
-  testing::CommandResult cli(std::vector<std::string> args, const std::vector<std::string>& extra = {}) {
+  testing::CommandResult cli(std::vector<std::string> args,
+                             const std::vector<std::string>& extra = {}) {
     args.insert(args.begin(), testing::bin("armstack"));
     args.insert(args.end(), {"--domain", std::to_string(domain_.id())});
     args.insert(args.end(), extra.begin(), extra.end());
@@ -165,8 +167,9 @@ TEST_F(GoalPipeline, UnreachableGoalIsRejectedWithAReasonAndNothingMoves) {
 
 TEST_F(GoalPipeline, IkServiceAnswersOneShotRequestsLikeTheLocalSolver) {
   const auto ask = [&](std::vector<std::string> extra) {
-    std::vector<std::string> argv{testing::bin("armstack"), "ik", "--robot", config_path_,
-                                  "--domain", std::to_string(domain_.id()), "--json"};
+    std::vector<std::string> argv{
+        testing::bin("armstack"),     "ik",    "--robot", config_path_, "--domain",
+        std::to_string(domain_.id()), "--json"};
     argv.insert(argv.end(), extra.begin(), extra.end());
     return testing::run_command(argv, env_, 30s);
   };

@@ -27,9 +27,10 @@ using nlohmann::json;
 class CommandRecorder {
  public:
   CommandRecorder(const dds::Participant& p, const std::string& robot)
-      : reader_(p, runtime::topics::name(robot, runtime::topics::kMotorCommand),
-                dds::QosProfile{"record", dds::Reliability::reliable, dds::Durability::volatile_,
-                                20000, {}, {}}),
+      : reader_(
+            p, runtime::topics::name(robot, runtime::topics::kMotorCommand),
+            dds::QosProfile{
+                "record", dds::Reliability::reliable, dds::Durability::volatile_, 20000, {}, {}}),
         thread_([this] {
           while (!stop_) {
             reader_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {
@@ -69,10 +70,9 @@ class Motion : public ::testing::Test {
                              ::testing::UnitTest::GetInstance()->current_test_info()->name();
     for (const char* service : {"armstack_motor_driver", "armstack_controller", "armstack_ik",
                                 "armstack_planner", "armstack_gripper"}) {
-      processes_.emplace_back(
-          std::vector<std::string>{testing::bin(service), "--robot", config_, "--domain",
-                                   std::to_string(domain_.id())},
-          env_, logs + "/" + service + ".log");
+      processes_.emplace_back(std::vector<std::string>{testing::bin(service), "--robot", config_,
+                                                       "--domain", std::to_string(domain_.id())},
+                              env_, logs + "/" + service + ".log");
     }
     participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain_.id(), {}});
     states_ = std::make_unique<services::JointStateCache>(*participant_, robot_.name(), 3);
@@ -109,7 +109,8 @@ class Motion : public ::testing::Test {
     while (!reached) {
       ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "no progress " << p;
       statuses_->take_each([&](const armstack_GoalStatus& s, const dds_sample_info_t&) {
-        if (s.goal_id == id && s.state == armstack_GOAL_EXECUTING && s.progress >= p) reached = true;
+        if (s.goal_id == id && s.state == armstack_GOAL_EXECUTING && s.progress >= p)
+          reached = true;
       });
       std::this_thread::sleep_for(1ms);
     }
@@ -140,11 +141,13 @@ class Motion : public ::testing::Test {
       // make the continuity check pass by itself.
       EXPECT_GT(commands.size(), 1000u) << "joint " << j;
       for (size_t i = 1; i < commands.size(); ++i) {
-        const double dt =
-            static_cast<double>(commands[i].stamp.source_time_ns - commands[i - 1].stamp.source_time_ns) * 1e-9;
+        const double dt = static_cast<double>(commands[i].stamp.source_time_ns -
+                                              commands[i - 1].stamp.source_time_ns) *
+                          1e-9;
         if (dt <= 0) continue;
-        worst = std::max(worst, std::abs(commands[i].reference_velocity -
-                                         commands[i - 1].reference_velocity) / dt);
+        worst = std::max(
+            worst,
+            std::abs(commands[i].reference_velocity - commands[i - 1].reference_velocity) / dt);
       }
     }
     return worst;
@@ -154,7 +157,8 @@ class Motion : public ::testing::Test {
   // at most); allow for timestamp jitter.
   double acceleration_bound() const {
     double a = 0;
-    for (const auto& joint : robot_.proto.joints()) a = std::max(a, joint.limits().max_acceleration());
+    for (const auto& joint : robot_.proto.joints())
+      a = std::max(a, joint.limits().max_acceleration());
     return 1.5 * a;
   }
 
@@ -210,8 +214,9 @@ TEST_F(Motion, CancelBringsTheArmToAControlledStop) {
 }
 
 TEST_F(Motion, PickAndPlaceProgramRunsEndToEnd) {
-  const auto result = cli({"program", "run", testing::source_path("deploy/programs/pick_and_place.pbtxt"),
-                           "--wait", "--json"});
+  const auto result =
+      cli({"program", "run", testing::source_path("deploy/programs/pick_and_place.pbtxt"), "--wait",
+           "--json"});
   ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
   const json j = json::parse(result.out.substr(result.out.rfind('{')));
   EXPECT_EQ(j["state"], "succeeded");
@@ -227,10 +232,10 @@ TEST_F(Motion, BadProgramsAreRefusedWithFileAndLineAndNothingMoves) {
   std::filesystem::create_directories(dir);
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"name: \"p\"\npoints { name: \"A\" x: 0.4 y: 0 z: 0.5 }\nsteps { move { to: \"B\" } }\n",
-       ":3:"},                                                    // unknown point
-      {"name: \"p\"\nsteps { }\n", ":2:"},                        // step without action
-      {"name: \"p\"\nsteps { wait { seconds: -1 } }\n", ":2:"},   // bad step
-      {"name: \"p\"\nsteps { move { to: \"A\" }\n", ":3:"},       // syntax error (missing brace)
+       ":3:"},                                                   // unknown point
+      {"name: \"p\"\nsteps { }\n", ":2:"},                       // step without action
+      {"name: \"p\"\nsteps { wait { seconds: -1 } }\n", ":2:"},  // bad step
+      {"name: \"p\"\nsteps { move { to: \"A\" }\n", ":3:"},      // syntax error (missing brace)
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string file = dir + "/bad" + std::to_string(i) + ".pbtxt";

@@ -11,10 +11,10 @@ using Run = std::function<int()>;
 // Exit codes shared by every subcommand (documented in the README).
 enum ExitCode : int {
   kOk = 0,
-  kFailure = 1,      // bad input, config or runtime error
-  kRejected = 2,     // goal rejected
-  kAborted = 3,      // goal aborted or preempted
-  kTimeout = 4,      // nothing ready, or no answer in time
+  kFailure = 1,   // bad input, config or runtime error
+  kRejected = 2,  // goal rejected
+  kAborted = 3,   // goal aborted or preempted
+  kTimeout = 4,   // nothing ready, or no answer in time
 };
 
 Run add_goal_command(CLI::App& app);

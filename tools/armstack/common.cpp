@@ -13,8 +13,9 @@ void add_bus_options(CLI::App& command, BusOptions& options) {
   command.add_option("--robot", options.robot, "robot name or config (.pbtxt)")->required();
   command.add_option("--domain", options.domain, "DDS domain id (default: $ARMSTACK_DOMAIN or 0)")
       ->check(CLI::Range(0u, 232u));
-  command.add_option("--dds-config", options.dds_config,
-                     "Cyclone DDS XML config (default: built-in loopback config)")
+  command
+      .add_option("--dds-config", options.dds_config,
+                  "Cyclone DDS XML config (default: built-in loopback config)")
       ->check(CLI::ExistingFile);
 }
 

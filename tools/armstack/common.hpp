@@ -11,9 +11,9 @@
 namespace armstack::cli {
 
 struct BusOptions {
-  std::string robot;         // name or config path
+  std::string robot;  // name or config path
   uint32_t domain = 0;
-  std::string dds_config;    // XML file; empty = built-in loopback config
+  std::string dds_config;  // XML file; empty = built-in loopback config
 };
 
 void add_bus_options(CLI::App& command, BusOptions& options);

@@ -73,9 +73,11 @@ Geometry resolve(const GeometryOptions& o) {
         "geometry (--l0 --l1 --l2 --l3 --l4)");
   }
   if (any_3r) {
-    if (!o.d1 || !o.d2 || !o.d3) throw CLI::ValidationError("3R geometry needs --d1, --d2 and --d3");
+    if (!o.d1 || !o.d2 || !o.d3)
+      throw CLI::ValidationError("3R geometry needs --d1, --d2 and --d3");
     g.arm3r = kinematics::Arm3RGeometry{*o.d1, *o.d2, *o.d3, o.a1.value_or(0.0)};
-    if (auto err = kinematics::arm3r_check_geometry(*g.arm3r)) throw CLI::ValidationError(err->message);
+    if (auto err = kinematics::arm3r_check_geometry(*g.arm3r))
+      throw CLI::ValidationError(err->message);
   } else {
     if (!o.l0 || !o.l1 || !o.l2 || !o.l3 || !o.l4) {
       throw CLI::ValidationError("five-bar geometry needs --l0, --l1, --l2, --l3 and --l4");
@@ -88,7 +90,9 @@ Geometry resolve(const GeometryOptions& o) {
   return g;
 }
 
-std::vector<double> to_vector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+std::vector<double> to_vector(const Eigen::VectorXd& v) {
+  return {v.data(), v.data() + v.size()};
+}
 
 int print_error(const kinematics::Error& e, bool as_json) {
   if (as_json) {
@@ -139,8 +143,8 @@ kinematics::Expected<model::IkAnswer> ask_ik_service(const IkOptions& o, const G
   bus.robot = g.robot_name;
   auto participant = make_participant(bus);
   namespace topics = runtime::topics;
-  dds::Writer<armstack_IkRequest> requests(*participant, topics::name(bus.robot, topics::kIkRequest),
-                                           dds::profile("request"));
+  dds::Writer<armstack_IkRequest> requests(
+      *participant, topics::name(bus.robot, topics::kIkRequest), dds::profile("request"));
   dds::Reader<armstack_IkReply> replies(*participant, topics::name(bus.robot, topics::kIkReply),
                                         dds::profile("request"));
   const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -180,7 +184,8 @@ int run_ik(const IkOptions& o) {
   const size_t n = five_bar ? 2 : 3;
   model::IkQuery query;
   const auto position = vector3(five_bar ? o.xy : o.xyz, n, five_bar ? "--xy" : "--xyz");
-  if (!position) throw CLI::ValidationError(five_bar ? "--xy X Y is required" : "--xyz X Y Z is required");
+  if (!position)
+    throw CLI::ValidationError(five_bar ? "--xy X Y is required" : "--xyz X Y Z is required");
   query.position = *position;
   query.velocity = vector3(o.vel, n, "--vel");
   query.acceleration = vector3(o.acc, n, "--acc");
@@ -188,11 +193,13 @@ int run_ik(const IkOptions& o) {
   query.seed_yaw = o.seed_yaw;
 
   kinematics::Expected<model::IkAnswer> answer =
-      o.remote ? (g.robot_name.empty()
-                      ? throw CLI::ValidationError("--remote needs --robot (the ik service's robot)")
-                      : ask_ik_service(o, g, query))
-      : five_bar ? model::solve_all(*g.five_bar, g.five_bar_limits ? &*g.five_bar_limits : nullptr, query)
-                 : model::solve_all(*g.arm3r, g.arm3r_limits ? &*g.arm3r_limits : nullptr, query);
+      o.remote
+          ? (g.robot_name.empty()
+                 ? throw CLI::ValidationError("--remote needs --robot (the ik service's robot)")
+                 : ask_ik_service(o, g, query))
+      : five_bar
+          ? model::solve_all(*g.five_bar, g.five_bar_limits ? &*g.five_bar_limits : nullptr, query)
+          : model::solve_all(*g.arm3r, g.arm3r_limits ? &*g.arm3r_limits : nullptr, query);
   if (!answer) return print_error(answer.error(), o.json);
 
   json solutions = json::array();
@@ -225,7 +232,8 @@ int run_ik(const IkOptions& o) {
     } else {
       std::printf("%-5s elbow %-4s", s.branch_a > 0 ? "front" : "back", s.elbow_up ? "up" : "down");
     }
-    std::printf("  q %s%s\n", format_vector(s.q).c_str(), s.within_limits ? "" : "  (outside limits)");
+    std::printf("  q %s%s\n", format_vector(s.q).c_str(),
+                s.within_limits ? "" : "  (outside limits)");
     if (s.qd.size() > 0) std::printf("%16s qd %s\n", "", format_vector(s.qd).c_str());
     if (s.qdd.size() > 0) std::printf("%16s qdd %s\n", "", format_vector(s.qdd).c_str());
   }
@@ -248,7 +256,9 @@ int run_fk(const FkOptions& o) {
     throw CLI::ValidationError("--qd needs " + std::to_string(n) + " joint rates for this robot");
   }
   for (double v : o.q) {
-    if (!std::isfinite(v)) return print_error({kinematics::ErrorCode::invalid_input, "--q has a NaN or infinite angle"}, o.json);
+    if (!std::isfinite(v))
+      return print_error({kinematics::ErrorCode::invalid_input, "--q has a NaN or infinite angle"},
+                         o.json);
   }
   if (g.arm3r) {
     const Eigen::Vector3d q(o.q[0], o.q[1], o.q[2]);
@@ -256,7 +266,8 @@ int run_fk(const FkOptions& o) {
     json out = {{"status", "ok"}, {"xyz", to_vector(xyz)}};
     std::optional<Eigen::Vector3d> vel;
     if (!o.qd.empty()) {
-      vel = kinematics::arm3r_forward_velocity(*g.arm3r, q, Eigen::Vector3d(o.qd[0], o.qd[1], o.qd[2]));
+      vel = kinematics::arm3r_forward_velocity(*g.arm3r, q,
+                                               Eigen::Vector3d(o.qd[0], o.qd[1], o.qd[2]));
       out["vel"] = to_vector(*vel);
     }
     if (o.json) {
@@ -302,7 +313,8 @@ Run add_ik_command(CLI::App& app) {
   app.add_option("--acc", o->acc, "Cartesian acceleration, m/s^2 (needs --vel)")->expected(2, 3);
   app.add_option("--seed-yaw", o->seed_yaw, "3R base yaw used on the base axis, rad");
   app.add_flag("--json", o->json, "print the JSON contract (see README)");
-  app.add_flag("--remote", o->remote, "ask the running ik service over DDS instead of solving here");
+  app.add_flag("--remote", o->remote,
+               "ask the running ik service over DDS instead of solving here");
   app.add_option("--domain", o->bus.domain, "DDS domain id for --remote");
   app.add_option("--timeout", o->timeout, "s to wait for the ik service (--remote)");
   if (const char* env = std::getenv("ARMSTACK_DOMAIN")) {

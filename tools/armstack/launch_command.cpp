@@ -31,7 +31,9 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-fs::path bin_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
+fs::path bin_dir() {
+  return fs::read_symlink("/proc/self/exe").parent_path();
+}
 
 // The processes of one host; "" = this machine when the deployment names no
 // hosts; "all" = every process here, on loopback.
@@ -47,7 +49,8 @@ std::vector<config::PlannedProcess> processes_for(const config::LoadedDeployment
   for (const auto& p : d.processes) {
     if (host.empty() || host == "all" || p.host == host) out.push_back(p);
   }
-  if (out.empty()) throw CLI::ValidationError("no process of the deployment runs on host '" + host + "'");
+  if (out.empty())
+    throw CLI::ValidationError("no process of the deployment runs on host '" + host + "'");
   return out;
 }
 
@@ -82,7 +85,7 @@ struct Child {
   config::PlannedProcess spec;
   std::vector<std::string> argv;
   pid_t pid = -1;
-  int output = -1;  // read end of the child's stdout+stderr
+  int output = -1;      // read end of the child's stdout+stderr
   std::string partial;  // an unfinished output line
   uint32_t restarts = 0;
   double backoff = 0;
@@ -123,9 +126,11 @@ class Launcher {
       children_.push_back(std::move(c));
     }
     if (o_.dry_run) {
-      std::cout << "deployment '" << d_.proto.name() << "'" << (o_.host.empty() ? "" : " host " + o_.host)
-                << ": " << children_.size() << " processes, domain " << domain()
-                << ", DDS: " << (dds_config_path.empty() ? "built-in loopback" : dds_config_path) << "\n";
+      std::cout << "deployment '" << d_.proto.name() << "'"
+                << (o_.host.empty() ? "" : " host " + o_.host) << ": " << children_.size()
+                << " processes, domain " << domain()
+                << ", DDS: " << (dds_config_path.empty() ? "built-in loopback" : dds_config_path)
+                << "\n";
       for (const auto& c : children_) {
         std::string services;
         for (const auto& s : c.spec.services) services += (services.empty() ? "" : ",") + s;
@@ -152,12 +157,13 @@ class Launcher {
       if (!all_ready) {
         all_ready = check_ready();
         if (all_ready) {
-          say("launch", "all services ready (" + std::to_string(children_.size()) +
-                            " processes, " +
-                            std::to_string(std::chrono::duration<double>(Clock::now() - started).count()) +
-                            " s)");
+          say("launch",
+              "all services ready (" + std::to_string(children_.size()) + " processes, " +
+                  std::to_string(std::chrono::duration<double>(Clock::now() - started).count()) +
+                  " s)");
         } else if (Clock::now() - started > std::chrono::duration<double>(o_.ready_timeout)) {
-          say("launch", "not every service is ready after " + std::to_string(o_.ready_timeout) + " s");
+          say("launch",
+              "not every service is ready after " + std::to_string(o_.ready_timeout) + " s");
           break;
         }
       } else {
@@ -183,7 +189,8 @@ class Launcher {
   std::string write_host_config() {
     char dir_template[] = "/tmp/armstack-launch-XXXXXX";
     const char* dir = ::mkdtemp(dir_template);
-    if (dir == nullptr) throw std::runtime_error("cannot create a folder for the DDS configuration");
+    if (dir == nullptr)
+      throw std::runtime_error("cannot create a folder for the DDS configuration");
     temp_dir_ = dir;
     const std::string path = temp_dir_ + "/cyclonedds-" + o_.host + ".xml";
     std::ofstream(path) << host_config(d_, o_.host);
@@ -198,13 +205,14 @@ class Launcher {
   void start(Child& c) {
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
-    c.pid = runtime::spawn({c.argv, {{"ARMSTACK_RESTARTS", std::to_string(c.restarts)}}, fds[1], fds[1]});
+    c.pid = runtime::spawn(
+        {c.argv, {{"ARMSTACK_RESTARTS", std::to_string(c.restarts)}}, fds[1], fds[1]});
     ::close(fds[1]);
     c.output = fds[0];
     c.ready = false;
     c.restart_at.reset();
-    say("launch", "started " + c.spec.name + " (pid " + std::to_string(c.pid) + "): " +
-                      command_line(c.spec.executable, c.spec.arguments));
+    say("launch", "started " + c.spec.name + " (pid " + std::to_string(c.pid) +
+                      "): " + command_line(c.spec.executable, c.spec.arguments));
   }
 
   // Copies the children's output, each line prefixed with the process name.
@@ -371,11 +379,12 @@ int run_status(const StatusOptions& o) {
                         {"detail", e.detail},
                         {"joint_mask", e.joint_mask},
                         {"restarts", e.restarts},
-                        {"loop", {{"period_p50_us", e.loop.period_p50_us},
-                                  {"period_p99_us", e.loop.period_p99_us},
-                                  {"period_max_us", e.loop.period_max_us},
-                                  {"overruns", e.loop.overruns},
-                                  {"iterations", e.loop.iterations}}}});
+                        {"loop",
+                         {{"period_p50_us", e.loop.period_p50_us},
+                          {"period_p99_us", e.loop.period_p99_us},
+                          {"period_max_us", e.loop.period_max_us},
+                          {"overruns", e.loop.overruns},
+                          {"iterations", e.loop.iterations}}}});
   }
   if (o.json) {
     std::cout << nlohmann::json{{"robot", name}, {"services", services}}.dump() << "\n";
@@ -402,7 +411,8 @@ int run_emit(const EmitOptions& o) {
   const config::LoadedDeployment d = config::load_deployment(o.deployment);
   const auto processes = processes_for(d, o.host);
   fs::create_directories(o.out);
-  const std::string config_path = (fs::absolute(o.out) / ("cyclonedds-" + o.host + ".xml")).string();
+  const std::string config_path =
+      (fs::absolute(o.out) / ("cyclonedds-" + o.host + ".xml")).string();
   std::ofstream(config_path) << host_config(d, o.host);
   std::cout << config_path << "\n";
   const std::string bin = o.bin.empty() ? bin_dir().string() : o.bin;
@@ -414,7 +424,8 @@ int run_emit(const EmitOptions& o) {
     }
     args.insert(args.end(), {"--dds-config", config_path});
     std::ofstream(fs::path(o.out) / unit)
-        << "# Generated by armstack deploy emit from " << o.deployment << " for host " << o.host << "\n"
+        << "# Generated by armstack deploy emit from " << o.deployment << " for host " << o.host
+        << "\n"
         << "[Unit]\nDescription=armstack " << d.proto.name() << ": " << p.name << "\n"
         << "After=network-online.target\nWants=network-online.target\n\n"
         << "[Service]\nExecStart=" << command_line((fs::path(bin) / p.executable).string(), args)
@@ -429,7 +440,9 @@ int run_emit(const EmitOptions& o) {
 
 Run add_launch_command(CLI::App& app) {
   auto o = std::make_shared<LaunchOptions>();
-  app.add_option("deployment", o->deployment, "deployment (.pbtxt)")->required()->check(CLI::ExistingFile);
+  app.add_option("deployment", o->deployment, "deployment (.pbtxt)")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--host", o->host, "run this host's processes (a hosts { name }, or all)");
   app.add_flag("--dry-run", o->dry_run, "print the plan and start nothing");
   app.add_option("--domain", o->domain, "DDS domain id (default: the deployment's)")
@@ -452,11 +465,15 @@ Run add_status_command(CLI::App& app) {
 Run add_deploy_command(CLI::App& app) {
   auto o = std::make_shared<EmitOptions>();
   app.require_subcommand(1);
-  CLI::App* emit = app.add_subcommand("emit", "write a host's Cyclone DDS config and systemd units");
-  emit->add_option("deployment", o->deployment, "deployment (.pbtxt)")->required()->check(CLI::ExistingFile);
+  CLI::App* emit =
+      app.add_subcommand("emit", "write a host's Cyclone DDS config and systemd units");
+  emit->add_option("deployment", o->deployment, "deployment (.pbtxt)")
+      ->required()
+      ->check(CLI::ExistingFile);
   emit->add_option("--host", o->host, "host name from the deployment")->required();
   emit->add_option("-o,--output", o->out, "output folder")->required();
-  emit->add_option("--bin-dir", o->bin, "where the executables are installed (default: beside armstack)");
+  emit->add_option("--bin-dir", o->bin,
+                   "where the executables are installed (default: beside armstack)");
   return [o] { return run_emit(*o); };
 }
 

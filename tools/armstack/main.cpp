@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(name, description);
     runs[sub] = factory(*sub);
   };
-  add("goal", "send a goal pose and optionally follow it to the end", armstack::cli::add_goal_command);
+  add("goal", "send a goal pose and optionally follow it to the end",
+      armstack::cli::add_goal_command);
   add("cancel", "stop the active goal or program with a controlled stop",
       armstack::cli::add_cancel_command);
   add("program", "robot programs (teach-style point lists)", armstack::cli::add_program_command);

@@ -37,9 +37,12 @@ uint64_t new_id() {
 
 int exit_code_for(armstack_GoalState state) {
   switch (state) {
-    case armstack_GOAL_SUCCEEDED: return kOk;
-    case armstack_GOAL_REJECTED: return kRejected;
-    default: return kAborted;
+    case armstack_GOAL_SUCCEEDED:
+      return kOk;
+    case armstack_GOAL_REJECTED:
+      return kRejected;
+    default:
+      return kAborted;
   }
 }
 
@@ -206,9 +209,8 @@ struct GoalOptions {
 
 int run_goal(const GoalOptions& o) {
   PlannerSession session(o.bus, o.json);
-  dds::Writer<armstack_GoalPose> goals(session.participant(),
-                                       topics::name(session.name(), topics::kGoal),
-                                       dds::profile("command"));
+  dds::Writer<armstack_GoalPose> goals(
+      session.participant(), topics::name(session.name(), topics::kGoal), dds::profile("command"));
   if (!session.wait_until_ready(goals, o.ready_timeout)) return kTimeout;
   const Eigen::Vector3d target(o.xyz[0], o.xyz[1], o.xyz[2]);
   armstack_GoalPose goal{};
@@ -223,8 +225,10 @@ int run_goal(const GoalOptions& o) {
   session.say("goal " + std::to_string(goal.goal_id) + " sent to " + goals.topic_name());
   if (!o.wait) {
     // Make sure the planner has it before this process (and its writer) goes.
-    dds::check(dds_wait_for_acks(goals.handle(), DDS_SECS(5)), "wait for the planner to receive the goal");
-    if (o.json) std::cout << nlohmann::json{{"goal_id", goal.goal_id}, {"state", "sent"}}.dump() << "\n";
+    dds::check(dds_wait_for_acks(goals.handle(), DDS_SECS(5)),
+               "wait for the planner to receive the goal");
+    if (o.json)
+      std::cout << nlohmann::json{{"goal_id", goal.goal_id}, {"state", "sent"}}.dump() << "\n";
     return kOk;
   }
   const double timeout = o.timeout > 0 ? o.timeout : std::max(o.duration, 0.0) + 30.0;
@@ -254,7 +258,8 @@ int run_cancel(const CancelOptions& o) {
   armstack_CancelRequest cancel{};
   cancel.goal_id = o.goal_id;
   cancels.write(cancel);
-  dds::check(dds_wait_for_acks(cancels.handle(), DDS_SECS(5)), "wait for the planner to receive the cancel");
+  dds::check(dds_wait_for_acks(cancels.handle(), DDS_SECS(5)),
+             "wait for the planner to receive the cancel");
   session.say(o.goal_id == 0 ? "cancel sent for the active goal"
                              : "cancel sent for goal " + std::to_string(o.goal_id));
   if (o.json) std::cout << nlohmann::json{{"state", "sent"}, {"goal_id", o.goal_id}}.dump() << "\n";
@@ -272,8 +277,9 @@ int run_program(const ProgramOptions& o) {
   // Checked before anything is sent: a bad program moves nothing.
   const auto robot = find_robot_config(o.bus.robot);
   if (!robot) {
-    throw config::ConfigError("program run needs the robot's config to check the program: give "
-                              "--robot CONFIG (a .pbtxt path or a name in deploy/robots)");
+    throw config::ConfigError(
+        "program run needs the robot's config to check the program: give "
+        "--robot CONFIG (a .pbtxt path or a name in deploy/robots)");
   }
   const config::LoadedProgram program = config::load_program(o.file, *robot);
   if (o.check_only) {
@@ -313,8 +319,11 @@ int run_program(const ProgramOptions& o) {
   session.say("program '" + program.proto.name() + "' (" + std::to_string(steps.size()) +
               " steps) sent as " + std::to_string(message.program_id));
   if (!o.wait) {
-    dds::check(dds_wait_for_acks(programs.handle(), DDS_SECS(5)), "wait for the planner to receive the program");
-    if (o.json) std::cout << nlohmann::json{{"goal_id", message.program_id}, {"state", "sent"}}.dump() << "\n";
+    dds::check(dds_wait_for_acks(programs.handle(), DDS_SECS(5)),
+               "wait for the planner to receive the program");
+    if (o.json)
+      std::cout << nlohmann::json{{"goal_id", message.program_id}, {"state", "sent"}}.dump()
+                << "\n";
     return kOk;
   }
   return finish(session, message.program_id, sent, o.timeout, std::nullopt, o.json);
@@ -328,7 +337,8 @@ Run add_goal_command(CLI::App& app) {
   app.add_option("--xyz", o->xyz, "goal position X Y Z in m (five-bar: Z ignored)")
       ->expected(3)
       ->required();
-  app.add_option("--duration", o->duration, "move duration in s (default: the fastest within the limits)")
+  app.add_option("--duration", o->duration,
+                 "move duration in s (default: the fastest within the limits)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--motion", o->motion, "lin (straight line) or ptp (joint space)")
       ->check(CLI::IsMember({"lin", "ptp"}));
@@ -361,7 +371,8 @@ Run add_program_command(CLI::App& app) {
   run->add_flag("--wait", o->wait, "follow the program until it ends");
   run->add_flag("--json", o->json, "print the final status as JSON");
   run->add_flag("--check", o->check_only, "only check the program; send nothing");
-  run->add_option("--ready-timeout", o->ready_timeout, "s to wait for a ready planner (default 15)");
+  run->add_option("--ready-timeout", o->ready_timeout,
+                  "s to wait for a ready planner (default 15)");
   run->add_option("--timeout", o->timeout, "s to wait for the end (default 600)");
   return [o] { return run_program(*o); };
 }

@@ -61,7 +61,8 @@ LoadedDeployment load_deployment(const std::filesystem::path& path) {
   if (!problems.empty()) throw ConfigError(problems);
 
   // Which services and joints each robot gets, to find what is missing.
-  std::map<std::string, std::map<std::string, std::set<uint32_t>>> served;  // robot -> service -> joints
+  std::map<std::string, std::map<std::string, std::set<uint32_t>>>
+      served;  // robot -> service -> joints
   std::set<std::string> names;
   const uint32_t domain = p.dds().domain();
   for (int i = 0; i < p.processes_size(); ++i) {
@@ -129,9 +130,11 @@ LoadedDeployment load_deployment(const std::filesystem::path& path) {
         planned.services.size() == 1 ? "armstack_" + planned.services.front() : "armstack_allinone";
     planned.arguments = {"--robot", planned.robot_path, "--domain", std::to_string(domain)};
     if (planned.services.size() > 1) {
-      planned.arguments.insert(planned.arguments.end(), {"--services", join(planned.services, ",")});
+      planned.arguments.insert(planned.arguments.end(),
+                               {"--services", join(planned.services, ",")});
     }
-    for (const auto& q : p.dds().qos()) planned.arguments.insert(planned.arguments.end(), {"--qos", q});
+    for (const auto& q : p.dds().qos())
+      planned.arguments.insert(planned.arguments.end(), {"--qos", q});
     if (!planned.joints.empty()) {
       std::vector<std::string> js;
       for (uint32_t j : planned.joints) js.push_back(std::to_string(j));

@@ -24,8 +24,8 @@ LoadedProgram validate(RobotProgram proto, const std::string& file, const Source
   };
   if (proto.name().empty()) add(map.file(), "the program needs a name: \"…\"");
   if (proto.has_robot() && proto.robot() != robot.name()) {
-    add(map.where(proto, "robot"), "program is written for robot '" + proto.robot() +
-                                       "', not for '" + robot.name() + "'");
+    add(map.where(proto, "robot"),
+        "program is written for robot '" + proto.robot() + "', not for '" + robot.name() + "'");
   }
   const bool planar = robot.kind == RobotKind::five_bar;
   std::map<std::string, Eigen::Vector3d> points;
@@ -71,9 +71,9 @@ LoadedProgram validate(RobotProgram proto, const std::string& file, const Source
         if (m.has_to()) {
           const auto it = points.find(m.to());
           if (it == points.end()) {
-            add(move_map.where(m, "to"), number + ": unknown point '" + m.to() + "'" +
-                                             (known.empty() ? " (no points defined)"
-                                                            : " (known: " + known + ")"));
+            add(move_map.where(m, "to"),
+                number + ": unknown point '" + m.to() + "'" +
+                    (known.empty() ? " (no points defined)" : " (known: " + known + ")"));
             continue;
           }
           r.target = it->second;

@@ -45,7 +45,8 @@ void require_positive(Problems& problems, const SourceMap& map,
   if (!present) {
     problems.add(map.file(), label + " is missing: set " + field + " (> 0)");
   } else if (!(value > 0.0) || !std::isfinite(value)) {
-    problems.add(map.where(message, field), label + " must be a finite number > 0, got " + num(value));
+    problems.add(map.where(message, field),
+                 label + " must be a finite number > 0, got " + num(value));
   }
 }
 
@@ -131,9 +132,9 @@ void validate(const RobotConfig& robot, const SourceMap& map) {
     require_positive(problems, g_map, g, "l2_m", g.has_l2_m(), g.l2_m(), "five_bar.l2_m");
     require_positive(problems, g_map, g, "l3_m", g.has_l3_m(), g.l3_m(), "five_bar.l3_m");
     require_positive(problems, g_map, g, "l4_m", g.has_l4_m(), g.l4_m(), "five_bar.l4_m");
-    for (const auto& [field, value] :
-         {std::pair{"working_mode_s1", g.working_mode_s1()}, {"working_mode_s4", g.working_mode_s4()},
-          {"assembly_mode_kappa", g.assembly_mode_kappa()}}) {
+    for (const auto& [field, value] : {std::pair{"working_mode_s1", g.working_mode_s1()},
+                                       {"working_mode_s4", g.working_mode_s4()},
+                                       {"assembly_mode_kappa", g.assembly_mode_kappa()}}) {
       if (value != 1 && value != -1) {
         problems.add(g_map.where(g, field), std::string("five_bar.") + field + " must be +1 or -1");
       }
@@ -151,8 +152,10 @@ void validate(const RobotConfig& robot, const SourceMap& map) {
   for (int i = 0; i < r.joints_size(); ++i) {
     check_joint(problems, map.nested(r, "joints", i), r.joints(i), i);
   }
-  if (!(r.control_rate_hz() > 0)) problems.add(map.where(r, "control_rate_hz"), "control_rate_hz must be > 0");
-  if (!(r.driver_rate_hz() > 0)) problems.add(map.where(r, "driver_rate_hz"), "driver_rate_hz must be > 0");
+  if (!(r.control_rate_hz() > 0))
+    problems.add(map.where(r, "control_rate_hz"), "control_rate_hz must be > 0");
+  if (!(r.driver_rate_hz() > 0))
+    problems.add(map.where(r, "driver_rate_hz"), "driver_rate_hz must be > 0");
   const PlannerSettings& p = r.planner();
   if (!(p.sample_period_s() > 0)) {
     problems.add(map.file(), "planner.sample_period_s must be > 0");
@@ -215,7 +218,8 @@ kinematics::Arm3RGeometry arm3r_geometry(const RobotConfig& robot) {
 }
 
 kinematics::FiveBarGeometry five_bar_geometry(const RobotConfig& robot) {
-  if (!robot.proto.has_five_bar()) throw ConfigError(robot.path.string() + ": not a five_bar robot");
+  if (!robot.proto.has_five_bar())
+    throw ConfigError(robot.path.string() + ": not a five_bar robot");
   const auto& g = robot.proto.five_bar();
   return {g.l0_m(), g.l1_m(), g.l2_m(), g.l3_m(), g.l4_m()};
 }
@@ -283,7 +287,8 @@ control::FeedForwardModel feedforward_model(const Joint& joint) {
 
 Eigen::VectorXd initial_positions(const RobotConfig& robot) {
   Eigen::VectorXd q(robot.proto.joints_size());
-  for (int i = 0; i < robot.proto.joints_size(); ++i) q[i] = robot.proto.joints(i).initial_position_rad();
+  for (int i = 0; i < robot.proto.joints_size(); ++i)
+    q[i] = robot.proto.joints(i).initial_position_rad();
   return q;
 }
 

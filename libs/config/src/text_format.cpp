@@ -23,8 +23,8 @@ class CollectFirstError : public google::protobuf::io::ErrorCollector {
   void record(int line, int column, const std::string& message) {
     if (!first_.empty()) return;
     // Protobuf counts from 0; editors count from 1.
-    first_ = file_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " +
-             message;
+    first_ =
+        file_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
   }
   std::string file_;
   std::string first_;

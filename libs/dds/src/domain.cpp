@@ -19,20 +19,25 @@ std::string host_domain_config(const std::string& address, const std::vector<std
   std::snprintf(lease, sizeof lease, "%.3fs", lease_s);
   return std::string(R"(<CycloneDDS><Domain id="any">
   <General>
-    <Interfaces><NetworkInterface address=")") + address + R"("/></Interfaces>
+    <Interfaces><NetworkInterface address=")") +
+         address + R"("/></Interfaces>
     <AllowMulticast>false</AllowMulticast>
   </General>
   <Discovery>
     <ParticipantIndex>auto</ParticipantIndex>
     <MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>
-    <Peers>)" + peer_list + R"(</Peers>
-    <LeaseDuration>)" + lease + R"(</LeaseDuration>
+    <Peers>)" +
+         peer_list + R"(</Peers>
+    <LeaseDuration>)" +
+         lease + R"(</LeaseDuration>
   </Discovery>
   <Internal><GenerateKeyhash>true</GenerateKeyhash></Internal>
 </Domain></CycloneDDS>)";
 }
 
-std::string default_domain_config() { return host_domain_config("127.0.0.1", {"127.0.0.1"}, 10.0); }
+std::string default_domain_config() {
+  return host_domain_config("127.0.0.1", {"127.0.0.1"}, 10.0);
+}
 
 namespace {
 

@@ -24,7 +24,9 @@ std::vector<QosProfile>& mutable_profiles() {
 }
 }  // namespace
 
-const std::vector<QosProfile>& profiles() { return mutable_profiles(); }
+const std::vector<QosProfile>& profiles() {
+  return mutable_profiles();
+}
 
 QosProfile parse_profile_override(const std::string& spec) {
   const auto colon = spec.find(':');
@@ -41,7 +43,8 @@ QosProfile parse_profile_override(const std::string& spec) {
     start = end + 1;
     if (item.empty()) continue;
     const auto eq = item.find('=');
-    const std::string key = item.substr(0, eq), value = eq == std::string::npos ? "" : item.substr(eq + 1);
+    const std::string key = item.substr(0, eq),
+                      value = eq == std::string::npos ? "" : item.substr(eq + 1);
     const auto number = [&] {
       try {
         size_t used = 0;
@@ -49,7 +52,8 @@ QosProfile parse_profile_override(const std::string& spec) {
         if (used != value.size() || v < 0) throw std::invalid_argument("");
         return v;
       } catch (const std::exception&) {
-        throw std::invalid_argument("QoS override " + name + ": " + key + " needs a number >= 0, got '" + value + "'");
+        throw std::invalid_argument("QoS override " + name + ": " + key +
+                                    " needs a number >= 0, got '" + value + "'");
       }
     };
     const auto ms = [&](double v) -> std::optional<std::chrono::nanoseconds> {
@@ -69,9 +73,10 @@ QosProfile parse_profile_override(const std::string& spec) {
     } else if (key == "durability" && (value == "volatile" || value == "transient_local")) {
       p.durability = value == "volatile" ? Durability::volatile_ : Durability::transient_local;
     } else {
-      throw std::invalid_argument("QoS override " + name + ": unknown setting '" + item +
-                                  "' (depth, deadline_ms, lease_ms, reliability=reliable|best_effort, "
-                                  "durability=volatile|transient_local)");
+      throw std::invalid_argument(
+          "QoS override " + name + ": unknown setting '" + item +
+          "' (depth, deadline_ms, lease_ms, reliability=reliable|best_effort, "
+          "durability=volatile|transient_local)");
     }
   }
   return p;

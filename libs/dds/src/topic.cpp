@@ -1,6 +1,6 @@
-#include <stdexcept>
-
 #include "armstack/dds/topic.hpp"
+
+#include <stdexcept>
 
 namespace armstack::dds {
 

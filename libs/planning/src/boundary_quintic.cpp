@@ -12,8 +12,8 @@ BoundaryQuintic::BoundaryQuintic(const AxisState& from, const AxisState& to, dou
   if (!(duration > 0) || !std::isfinite(duration)) {
     throw std::invalid_argument("boundary quintic needs a duration > 0");
   }
-  for (const auto* v : {&from.velocity, &from.acceleration, &to.position, &to.velocity,
-                        &to.acceleration}) {
+  for (const auto* v :
+       {&from.velocity, &from.acceleration, &to.position, &to.velocity, &to.acceleration}) {
     if (v->size() != n) throw std::invalid_argument("boundary quintic: state sizes disagree");
   }
   const double T = duration, T2 = T * T, T3 = T2 * T, T4 = T3 * T, T5 = T4 * T;
@@ -34,8 +34,7 @@ void BoundaryQuintic::evaluate(double t, Eigen::VectorXd& p, Eigen::VectorXd& v,
                                Eigen::VectorXd& a) const {
   const double s = std::clamp(t, 0.0, duration_);
   const double s2 = s * s, s3 = s2 * s, s4 = s3 * s, s5 = s4 * s;
-  p = c_.col(0) + c_.col(1) * s + c_.col(2) * s2 + c_.col(3) * s3 + c_.col(4) * s4 +
-      c_.col(5) * s5;
+  p = c_.col(0) + c_.col(1) * s + c_.col(2) * s2 + c_.col(3) * s3 + c_.col(4) * s4 + c_.col(5) * s5;
   v = c_.col(1) + 2 * c_.col(2) * s + 3 * c_.col(3) * s2 + 4 * c_.col(4) * s3 + 5 * c_.col(5) * s4;
   a = 2 * c_.col(2) + 6 * c_.col(3) * s + 12 * c_.col(4) * s2 + 20 * c_.col(5) * s3;
 }

@@ -41,13 +41,18 @@ Eigen::VectorXd limit_or_inf(const config::RobotConfig& robot, bool velocity) {
 
 }  // namespace
 
-std::string_view to_string(Motion motion) { return motion == Motion::lin ? "LIN" : "PTP"; }
+std::string_view to_string(Motion motion) {
+  return motion == Motion::lin ? "LIN" : "PTP";
+}
 
 std::string_view to_string(Law law) {
   switch (law) {
-    case Law::quintic: return "quintic";
-    case Law::trapezoidal: return "trapezoidal";
-    case Law::scurve: return "s-curve";
+    case Law::quintic:
+      return "quintic";
+    case Law::trapezoidal:
+      return "trapezoidal";
+    case Law::scurve:
+      return "s-curve";
   }
   return "unknown";
 }
@@ -78,13 +83,15 @@ std::string Violation::describe(const config::RobotConfig& robot) const {
           "{} acceleration {:.4f} rad/s^2 exceeds its limit {:.4f} rad/s^2 at t = {:.3f} s",
           joint_name(), value, limit, time);
     case speed:
-      return fmt::format("end-effector speed {:.4f} m/s exceeds the limit {:.4f} m/s at t = {:.3f} s",
-                         value, limit, time);
+      return fmt::format(
+          "end-effector speed {:.4f} m/s exceeds the limit {:.4f} m/s at t = {:.3f} s", value,
+          limit, time);
     case acceleration:
       return fmt::format(
           "end-effector acceleration {:.4f} m/s^2 exceeds the limit {:.4f} m/s^2 at t = {:.3f} s",
           value, limit, time);
-    case none: return "no limit broken";
+    case none:
+      return "no limit broken";
   }
   return "";
 }
@@ -134,9 +141,12 @@ double MotionPlanner::fastest_guess(const MotionRequest& request,
 namespace {
 trajectory::LawFamily family_of(Law law) {
   switch (law) {
-    case Law::trapezoidal: return trajectory::LawFamily::trapezoidal;
-    case Law::scurve: return trajectory::LawFamily::s_curve;
-    default: return trajectory::LawFamily::quintic;
+    case Law::trapezoidal:
+      return trajectory::LawFamily::trapezoidal;
+    case Law::scurve:
+      return trajectory::LawFamily::s_curve;
+    default:
+      return trajectory::LawFamily::quintic;
   }
 }
 }  // namespace
@@ -185,8 +195,8 @@ kinematics::Expected<PlannedMotion> MotionPlanner::sample(const MotionRequest& r
                                                           const model::CartesianState& start,
                                                           const Eigen::VectorXd& q_target,
                                                           const Laws& laws, double duration) const {
-  const auto intervals =
-      std::max<Eigen::Index>(1, static_cast<Eigen::Index>(std::ceil(duration / sample_period_ - 1e-9)));
+  const auto intervals = std::max<Eigen::Index>(
+      1, static_cast<Eigen::Index>(std::ceil(duration / sample_period_ - 1e-9)));
   const Eigen::Index count = intervals + 1;
   const Eigen::Index dof = request.start.q.size();
   PlannedMotion m;
@@ -345,7 +355,7 @@ kinematics::Expected<PlannedMotion> MotionPlanner::plan(const MotionRequest& req
   if (req.duration > 0 && req.duration < 2 * sample_period_) {
     req.duration = 2 * sample_period_;  // shorter than two samples cannot be tracked
   }
-  double duration = req.duration > 0 ? req.duration
+  double duration = req.duration > 0     ? req.duration
                     : req.start.moving() ? fastest_guess(req, *start, q_target)
                                          : 2 * sample_period_;
   std::string stretched;
@@ -363,21 +373,24 @@ kinematics::Expected<PlannedMotion> MotionPlanner::plan(const MotionRequest& req
     const Violation v = check(*motion);
     if (v.kind == Violation::none) {
       const double length = (req.target - start->position).norm();
-      motion->summary = fmt::format("{} of {:.4f} m, {}, {:.3f} s, {} points{}", to_string(req.motion),
-                                    length, start->velocity.norm() > 1e-9 ? "from the moving reference" : to_string(req.law),
-                                    duration, motion->times.size(), stretched);
+      motion->summary = fmt::format(
+          "{} of {:.4f} m, {}, {:.3f} s, {} points{}", to_string(req.motion), length,
+          start->velocity.norm() > 1e-9 ? "from the moving reference" : to_string(req.law),
+          duration, motion->times.size(), stretched);
       return motion;
     }
     if (v.kind == Violation::joint_position) {
       return Error{ErrorCode::out_of_limits, v.describe(robot_), 0.0, v.joint};
     }
     if (!std::isfinite(v.ratio)) {
-      return Error{ErrorCode::invalid_input, "the planned motion is not finite: " + v.describe(robot_)};
+      return Error{ErrorCode::invalid_input,
+                   "the planned motion is not finite: " + v.describe(robot_)};
     }
     if (req.duration > 0 && req.on_limit == OnLimit::reject) {
-      return Error{ErrorCode::out_of_limits,
-                   fmt::format("a {:.3f} s move breaks a limit: {}", req.duration, v.describe(robot_)),
-                   0.0, v.joint};
+      return Error{
+          ErrorCode::out_of_limits,
+          fmt::format("a {:.3f} s move breaks a limit: {}", req.duration, v.describe(robot_)), 0.0,
+          v.joint};
     }
     if (req.duration > 0 && stretched.empty()) {
       stretched = fmt::format(" (stretched from {:.3f} s: {})", req.duration, v.describe(robot_));

@@ -11,7 +11,9 @@ namespace armstack::runtime {
 namespace {
 constexpr int64_t kNsPerS = 1'000'000'000;
 
-int64_t to_ns(const timespec& t) { return t.tv_sec * kNsPerS + t.tv_nsec; }
+int64_t to_ns(const timespec& t) {
+  return t.tv_sec * kNsPerS + t.tv_nsec;
+}
 
 timespec from_ns(int64_t ns) {
   timespec t;

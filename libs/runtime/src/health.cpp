@@ -11,10 +11,14 @@ namespace armstack::runtime {
 
 std::string_view to_string(ServiceState state) {
   switch (state) {
-    case ServiceState::starting: return "starting";
-    case ServiceState::ready: return "ready";
-    case ServiceState::degraded: return "degraded";
-    case ServiceState::stopping: return "stopping";
+    case ServiceState::starting:
+      return "starting";
+    case ServiceState::ready:
+      return "ready";
+    case ServiceState::degraded:
+      return "degraded";
+    case ServiceState::stopping:
+      return "stopping";
   }
   return "unknown";
 }
@@ -31,8 +35,7 @@ void HealthStatus::report_readiness(const std::string& waiting_for, spdlog::logg
   const bool ready = waiting_for.empty();
   {
     std::lock_guard lock(mutex_);
-    if (snapshot_.detail == waiting_for &&
-        (snapshot_.state == ServiceState::ready) == ready) {
+    if (snapshot_.detail == waiting_for && (snapshot_.state == ServiceState::ready) == ready) {
       return;
     }
   }
@@ -64,20 +67,28 @@ void copy_bounded(char (&dst)[N], const std::string& src) {
 
 armstack_ServiceState to_idl(ServiceState s) {
   switch (s) {
-    case ServiceState::starting: return armstack_SERVICE_STARTING;
-    case ServiceState::ready: return armstack_SERVICE_READY;
-    case ServiceState::degraded: return armstack_SERVICE_DEGRADED;
-    case ServiceState::stopping: return armstack_SERVICE_STOPPING;
+    case ServiceState::starting:
+      return armstack_SERVICE_STARTING;
+    case ServiceState::ready:
+      return armstack_SERVICE_READY;
+    case ServiceState::degraded:
+      return armstack_SERVICE_DEGRADED;
+    case ServiceState::stopping:
+      return armstack_SERVICE_STOPPING;
   }
   return armstack_SERVICE_STARTING;
 }
 
 ServiceState from_idl(armstack_ServiceState s) {
   switch (s) {
-    case armstack_SERVICE_READY: return ServiceState::ready;
-    case armstack_SERVICE_DEGRADED: return ServiceState::degraded;
-    case armstack_SERVICE_STOPPING: return ServiceState::stopping;
-    default: return ServiceState::starting;
+    case armstack_SERVICE_READY:
+      return ServiceState::ready;
+    case armstack_SERVICE_DEGRADED:
+      return ServiceState::degraded;
+    case armstack_SERVICE_STOPPING:
+      return ServiceState::stopping;
+    default:
+      return ServiceState::starting;
   }
 }
 }  // namespace
@@ -143,7 +154,8 @@ bool HealthMonitor::ready_for_all_joints(const std::string& service, size_t join
   const auto now = std::chrono::steady_clock::now();
   uint32_t mask = 0;
   for (const auto& [key, e] : entries_) {
-    if (e.service != service || e.state != ServiceState::ready || now - e.received > max_age) continue;
+    if (e.service != service || e.state != ServiceState::ready || now - e.received > max_age)
+      continue;
     if (e.joint_mask == 0) return true;
     mask |= e.joint_mask;
   }

@@ -96,7 +96,8 @@ int run_services_main(int argc, char** argv, const std::string& program,
         throw config::ConfigError(std::string("--qos: ") + e.what());
       }
     }
-    robot = std::make_unique<config::RobotConfig>(config::load_robot(config::find_robot(robot_arg)));
+    robot =
+        std::make_unique<config::RobotConfig>(config::load_robot(config::find_robot(robot_arg)));
     for (uint32_t j : joints) {
       if (j >= robot->joint_count()) {
         throw config::ConfigError("--joints: joint " + std::to_string(j) + " does not exist; " +
@@ -108,9 +109,9 @@ int run_services_main(int argc, char** argv, const std::string& program,
       for (uint32_t j = 0; j < robot->joint_count(); ++j) joints.push_back(j);
     }
     for (const auto& entry : available) {
-      const bool chosen = selected.empty()
-                              ? (!entry.applies || entry.applies(*robot))
-                              : std::find(selected.begin(), selected.end(), entry.name) != selected.end();
+      const bool chosen = selected.empty() ? (!entry.applies || entry.applies(*robot))
+                                           : std::find(selected.begin(), selected.end(),
+                                                       entry.name) != selected.end();
       if (chosen) services.push_back(entry);
     }
     const dds::DomainOptions domain_options{domain, read_dds_config(dds_config_path)};

@@ -66,18 +66,23 @@ void SampledTrajectory::evaluate(double t, JointSample& out) const {
   // First derivatives (d/du).
   const double d00 = -30 * u2 + 60 * u3 - 30 * u4, d01 = -d00;
   const double d10 = 1 - 18 * u2 + 32 * u3 - 15 * u4, d11 = -12 * u2 + 28 * u3 - 15 * u4;
-  const double d20 = 0.5 * (2 * u - 9 * u2 + 12 * u3 - 5 * u4), d21 = 0.5 * (3 * u2 - 8 * u3 + 5 * u4);
+  const double d20 = 0.5 * (2 * u - 9 * u2 + 12 * u3 - 5 * u4),
+               d21 = 0.5 * (3 * u2 - 8 * u3 + 5 * u4);
   // Second derivatives (d2/du2).
   const double s00 = -60 * u + 180 * u2 - 120 * u3, s01 = -s00;
   const double s10 = -36 * u + 96 * u2 - 60 * u3, s11 = -24 * u + 84 * u2 - 60 * u3;
-  const double s20 = 0.5 * (2 - 18 * u + 36 * u2 - 20 * u3), s21 = 0.5 * (6 * u - 24 * u2 + 20 * u3);
+  const double s20 = 0.5 * (2 - 18 * u + 36 * u2 - 20 * u3),
+               s21 = 0.5 * (6 * u - 24 * u2 + 20 * u3);
   const auto p0 = positions_.row(r0), p1 = positions_.row(r0 + 1);
   const auto v0 = velocities_.row(r0), v1 = velocities_.row(r0 + 1);
   const auto a0 = accelerations_.row(r0), a1 = accelerations_.row(r0 + 1);
   const double hh = h * h;
-  out.position = (h00 * p0 + h01 * p1 + h * (h10 * v0 + h11 * v1) + hh * (h20 * a0 + h21 * a1)).transpose();
-  out.velocity = ((d00 * p0 + d01 * p1) / h + (d10 * v0 + d11 * v1) + h * (d20 * a0 + d21 * a1)).transpose();
-  out.acceleration = ((s00 * p0 + s01 * p1) / hh + (s10 * v0 + s11 * v1) / h + (s20 * a0 + s21 * a1)).transpose();
+  out.position =
+      (h00 * p0 + h01 * p1 + h * (h10 * v0 + h11 * v1) + hh * (h20 * a0 + h21 * a1)).transpose();
+  out.velocity =
+      ((d00 * p0 + d01 * p1) / h + (d10 * v0 + d11 * v1) + h * (d20 * a0 + d21 * a1)).transpose();
+  out.acceleration =
+      ((s00 * p0 + s01 * p1) / hh + (s10 * v0 + s11 * v1) / h + (s20 * a0 + s21 * a1)).transpose();
 }
 
 }  // namespace armstack::trajectory

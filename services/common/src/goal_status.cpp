@@ -8,29 +8,46 @@ namespace armstack::services {
 
 std::string_view to_string(armstack_GoalState state) {
   switch (state) {
-    case armstack_GOAL_ACCEPTED: return "accepted";
-    case armstack_GOAL_REJECTED: return "rejected";
-    case armstack_GOAL_EXECUTING: return "executing";
-    case armstack_GOAL_SUCCEEDED: return "succeeded";
-    case armstack_GOAL_ABORTED: return "aborted";
-    case armstack_GOAL_PREEMPTED: return "preempted";
+    case armstack_GOAL_ACCEPTED:
+      return "accepted";
+    case armstack_GOAL_REJECTED:
+      return "rejected";
+    case armstack_GOAL_EXECUTING:
+      return "executing";
+    case armstack_GOAL_SUCCEEDED:
+      return "succeeded";
+    case armstack_GOAL_ABORTED:
+      return "aborted";
+    case armstack_GOAL_PREEMPTED:
+      return "preempted";
   }
   return "unknown";
 }
 
 std::string_view to_string(armstack_ReasonCode reason) {
   switch (reason) {
-    case armstack_REASON_NONE: return "none";
-    case armstack_REASON_UNREACHABLE: return "unreachable";
-    case armstack_REASON_SINGULAR: return "singular";
-    case armstack_REASON_OUT_OF_LIMITS: return "out_of_limits";
-    case armstack_REASON_INVALID_GOAL: return "invalid_goal";
-    case armstack_REASON_NOT_READY: return "not_ready";
-    case armstack_REASON_TIMEOUT: return "timeout";
-    case armstack_REASON_PREEMPTED: return "preempted";
-    case armstack_REASON_CANCELED: return "canceled";
-    case armstack_REASON_BAD_PROGRAM: return "bad_program";
-    case armstack_REASON_INTERNAL: return "internal";
+    case armstack_REASON_NONE:
+      return "none";
+    case armstack_REASON_UNREACHABLE:
+      return "unreachable";
+    case armstack_REASON_SINGULAR:
+      return "singular";
+    case armstack_REASON_OUT_OF_LIMITS:
+      return "out_of_limits";
+    case armstack_REASON_INVALID_GOAL:
+      return "invalid_goal";
+    case armstack_REASON_NOT_READY:
+      return "not_ready";
+    case armstack_REASON_TIMEOUT:
+      return "timeout";
+    case armstack_REASON_PREEMPTED:
+      return "preempted";
+    case armstack_REASON_CANCELED:
+      return "canceled";
+    case armstack_REASON_BAD_PROGRAM:
+      return "bad_program";
+    case armstack_REASON_INTERNAL:
+      return "internal";
   }
   return "unknown";
 }
@@ -42,10 +59,14 @@ bool is_terminal(armstack_GoalState state) {
 
 armstack_ReasonCode reason_for(kinematics::ErrorCode code) {
   switch (code) {
-    case kinematics::ErrorCode::unreachable: return armstack_REASON_UNREACHABLE;
-    case kinematics::ErrorCode::singular: return armstack_REASON_SINGULAR;
-    case kinematics::ErrorCode::out_of_limits: return armstack_REASON_OUT_OF_LIMITS;
-    case kinematics::ErrorCode::invalid_input: return armstack_REASON_INVALID_GOAL;
+    case kinematics::ErrorCode::unreachable:
+      return armstack_REASON_UNREACHABLE;
+    case kinematics::ErrorCode::singular:
+      return armstack_REASON_SINGULAR;
+    case kinematics::ErrorCode::out_of_limits:
+      return armstack_REASON_OUT_OF_LIMITS;
+    case kinematics::ErrorCode::invalid_input:
+      return armstack_REASON_INVALID_GOAL;
   }
   return armstack_REASON_INTERNAL;
 }
@@ -70,8 +91,8 @@ bool covers_all(uint32_t mask, size_t joint_count) {
 }
 
 void GoalStatusWriter::publish(uint64_t goal_id, armstack_GoalState state,
-                               armstack_ReasonCode reason, const std::string& text,
-                               double progress, int64_t trajectory_start_ns) {
+                               armstack_ReasonCode reason, const std::string& text, double progress,
+                               int64_t trajectory_start_ns) {
   armstack_GoalStatus sample{};
   sample.goal_id = goal_id;
   sample.state = state;

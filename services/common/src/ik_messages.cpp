@@ -7,8 +7,12 @@
 namespace armstack::services {
 
 namespace {
-Eigen::Vector3d vec(const armstack_Vec3& v) { return {v.x, v.y, v.z}; }
-armstack_Vec3 vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d vec(const armstack_Vec3& v) {
+  return {v.x, v.y, v.z};
+}
+armstack_Vec3 vec(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 Eigen::VectorXd from_seq(const dds_sequence_double& s) {
   return Eigen::Map<const Eigen::VectorXd>(s._buffer, static_cast<Eigen::Index>(s._length));
@@ -16,10 +20,14 @@ Eigen::VectorXd from_seq(const dds_sequence_double& s) {
 
 kinematics::ErrorCode error_code_of(armstack_ReasonCode reason) {
   switch (reason) {
-    case armstack_REASON_UNREACHABLE: return kinematics::ErrorCode::unreachable;
-    case armstack_REASON_SINGULAR: return kinematics::ErrorCode::singular;
-    case armstack_REASON_OUT_OF_LIMITS: return kinematics::ErrorCode::out_of_limits;
-    default: return kinematics::ErrorCode::invalid_input;
+    case armstack_REASON_UNREACHABLE:
+      return kinematics::ErrorCode::unreachable;
+    case armstack_REASON_SINGULAR:
+      return kinematics::ErrorCode::singular;
+    case armstack_REASON_OUT_OF_LIMITS:
+      return kinematics::ErrorCode::out_of_limits;
+    default:
+      return kinematics::ErrorCode::invalid_input;
   }
 }
 }  // namespace

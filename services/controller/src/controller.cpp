@@ -14,7 +14,9 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+double seconds(Clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
 }  // namespace
 
 Controller::Controller(const runtime::ServiceContext& context)
@@ -85,8 +87,8 @@ void Controller::take_trajectories(Clock::time_point now) {
       return;
     }
     const int64_t wall_now = dds_time();
-    if (t.start_time_ns != 0 &&
-        (t.start_time_ns < wall_now - 1'000'000'000 || t.start_time_ns > wall_now + 10'000'000'000)) {
+    if (t.start_time_ns != 0 && (t.start_time_ns < wall_now - 1'000'000'000 ||
+                                 t.start_time_ns > wall_now + 10'000'000'000)) {
       status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
                       "trajectory start time is not within [now - 1 s, now + 10 s] (clocks?)");
       return;
@@ -149,8 +151,8 @@ void Controller::check_goal(Clock::time_point now) {
   const double progress = std::min(1.0, t / duration);
   if (progress - goal_->last_progress_report >= 0.1 && progress < 1.0) {
     goal_->last_progress_report = progress;
-    status_.publish(goal_->id, armstack_GOAL_EXECUTING, armstack_REASON_NONE, "tracking",
-                    progress, goal_->start_wall_ns);
+    status_.publish(goal_->id, armstack_GOAL_EXECUTING, armstack_REASON_NONE, "tracking", progress,
+                    goal_->start_wall_ns);
   }
   if (t < duration) return;
   const Eigen::VectorXd target = goal_->trajectory.final_position();
@@ -166,9 +168,9 @@ void Controller::check_goal(Clock::time_point now) {
   } else if (!goal_->settled_since) {
     goal_->settled_since = now;
   } else if (seconds(now - *goal_->settled_since) >= tol.settle_time_s()) {
-    return finish(armstack_GOAL_SUCCEEDED, armstack_REASON_NONE,
-                  fmt::format("settled after {:.3f} s, largest joint error {:.2e} rad", t,
-                              worst_error));
+    return finish(
+        armstack_GOAL_SUCCEEDED, armstack_REASON_NONE,
+        fmt::format("settled after {:.3f} s, largest joint error {:.2e} rad", t, worst_error));
   }
   if (t > duration + tol.timeout_margin_s()) {
     finish(armstack_GOAL_ABORTED, armstack_REASON_TIMEOUT,

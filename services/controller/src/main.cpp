@@ -5,5 +5,6 @@ int main(int argc, char** argv) {
   return armstack::runtime::run_services_main(
       argc, argv, "controller",
       {{"controller",
-        [](const auto& ctx) { return std::make_unique<armstack::services::Controller>(ctx); }, {}}});
+        [](const auto& ctx) { return std::make_unique<armstack::services::Controller>(ctx); },
+        {}}});
 }

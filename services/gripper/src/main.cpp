@@ -4,5 +4,7 @@
 int main(int argc, char** argv) {
   return armstack::runtime::run_services_main(
       argc, argv, "gripper",
-      {{"gripper", [](const auto& ctx) { return std::make_unique<armstack::services::Gripper>(ctx); }, {}}});
+      {{"gripper",
+        [](const auto& ctx) { return std::make_unique<armstack::services::Gripper>(ctx); },
+        {}}});
 }

@@ -90,8 +90,8 @@ void IkService::convert(const armstack_CartesianTrajectory& trajectory) {
     state.acceleration = {p.acceleration.x, p.acceleration.y, p.acceleration.z};
     const auto solution = kinematics_->inverse(state, q);
     if (!solution) {
-      const std::string text =
-          fmt::format("point {} at t = {:.3f} s: {}", i, p.time_from_start_s, solution.error().message);
+      const std::string text = fmt::format("point {} at t = {:.3f} s: {}", i, p.time_from_start_s,
+                                           solution.error().message);
       log_->warn("goal {} rejected: {}", trajectory.goal_id, text);
       status_.publish(trajectory.goal_id, armstack_GOAL_REJECTED, reason_for(solution.error().code),
                       text);

@@ -4,5 +4,7 @@
 int main(int argc, char** argv) {
   return armstack::runtime::run_services_main(
       argc, argv, "ik",
-      {{"ik", [](const auto& ctx) { return std::make_unique<armstack::services::IkService>(ctx); }, {}}});
+      {{"ik",
+        [](const auto& ctx) { return std::make_unique<armstack::services::IkService>(ctx); },
+        {}}});
 }

@@ -5,5 +5,6 @@ int main(int argc, char** argv) {
   return armstack::runtime::run_services_main(
       argc, argv, "motor_driver",
       {{"motor_driver",
-        [](const auto& ctx) { return std::make_unique<armstack::services::MotorDriver>(ctx); }, {}}});
+        [](const auto& ctx) { return std::make_unique<armstack::services::MotorDriver>(ctx); },
+        {}}});
 }

@@ -30,11 +30,11 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
     entry.drive.reset(joint.initial_position_rad());
     slot_of_joint_[j] = static_cast<int>(joints_.size());
     joints_.push_back(entry);
-    log_->info("joint {} ({}): J_eq {} kg m^2, B_eq {} N m s/rad, gear ratio {}, torque limit {} "
-               "N m, starts at {} rad",
-               j, joint.name(), joint.drive().j_eq(), joint.drive().b_eq(),
-               joint.drive().gear_ratio(), joint.drive().torque_limit_nm(),
-               joint.initial_position_rad());
+    log_->info(
+        "joint {} ({}): J_eq {} kg m^2, B_eq {} N m s/rad, gear ratio {}, torque limit {} "
+        "N m, starts at {} rad",
+        j, joint.name(), joint.drive().j_eq(), joint.drive().b_eq(), joint.drive().gear_ratio(),
+        joint.drive().torque_limit_nm(), joint.initial_position_rad());
   }
   log_->info("motor driver sim for {} at {} Hz", robot_.name(), robot_.proto.driver_rate_hz());
 }
@@ -64,7 +64,8 @@ void MotorDriver::run(const runtime::StopSource& stop) {
     for (Joint& joint : joints_) {
       const bool braked = now - joint.command_received > kCommandTimeout;
       if (braked != joint.braked) {
-        log_->info("joint {}: brake {}", joint.index, braked ? "engaged (no fresh commands)" : "released");
+        log_->info("joint {}: brake {}", joint.index,
+                   braked ? "engaged (no fresh commands)" : "released");
         joint.braked = braked;
       }
       if (braked) {

@@ -21,9 +21,12 @@ planning::Motion motion_of(armstack_MotionType m) {
 
 planning::Law law_of(armstack_TimeLawType l) {
   switch (l) {
-    case armstack_LAW_TRAPEZOIDAL: return planning::Law::trapezoidal;
-    case armstack_LAW_SCURVE: return planning::Law::scurve;
-    default: return planning::Law::quintic;
+    case armstack_LAW_TRAPEZOIDAL:
+      return planning::Law::trapezoidal;
+    case armstack_LAW_SCURVE:
+      return planning::Law::scurve;
+    default:
+      return planning::Law::quintic;
   }
 }
 
@@ -63,17 +66,17 @@ Planner::Planner(const runtime::ServiceContext& context)
                  dds::profile("trajectory")),
       joint_(context.participant, topics::name(robot_.name(), topics::kJointTrajectory),
              dds::profile("trajectory")),
-      gripper_commands_(context.participant,
-                        topics::name(robot_.name(), topics::kGripperCommand),
+      gripper_commands_(context.participant, topics::name(robot_.name(), topics::kGripperCommand),
                         dds::profile("command")),
       status_(context.participant, robot_.name(), "planner"),
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
       downstream_(context.participant, robot_.name()) {
   const auto& p = robot_.proto.planner();
-  log_->info("planner for {}: LIN and PTP moves, speed <= {} m/s, acceleration <= {} m/s^2, "
-             "one point every {} s, preemption {} s ahead",
-             robot_.name(), p.max_speed_m_s(), p.max_acceleration_m_s2(), p.sample_period_s(),
-             p.preempt_lead_s());
+  log_->info(
+      "planner for {}: LIN and PTP moves, speed <= {} m/s, acceleration <= {} m/s^2, "
+      "one point every {} s, preemption {} s ahead",
+      robot_.name(), p.max_speed_m_s(), p.max_acceleration_m_s2(), p.sample_period_s(),
+      p.preempt_lead_s());
 }
 
 template <class Fn>
@@ -187,8 +190,9 @@ std::string Planner::start_motion(const MoveRequest& move) {
     const double took = std::chrono::duration<double>(Clock::now() - planning_started).count();
     planning_time_s_ = std::max(0.9 * planning_time_s_, took);
     if (start_time_ns == 0 || dds_time() + 2'000'000 < start_time_ns) break;
-    log_->warn("goal {}: planning took {:.1f} ms, past the take-over time; planning again further ahead",
-               move.id, took * 1e3);
+    log_->warn(
+        "goal {}: planning took {:.1f} ms, past the take-over time; planning again further ahead",
+        move.id, took * 1e3);
   }
   if (!*plan) {
     reject(move.id, reason_for(plan->error().code), plan->error().message);
@@ -268,8 +272,8 @@ void Planner::on_cancel(const armstack_CancelRequest& cancel) {
   int64_t start_time_ns = 0;
   const planning::StartState start = start_state(start_time_ns);
   const auto stop = planner_.plan_stop(start);
-  const std::string text =
-      stop ? "canceled: " + stop->summary : "canceled, but no stop could be planned: " + stop.error().message;
+  const std::string text = stop ? "canceled: " + stop->summary
+                                : "canceled, but no stop could be planned: " + stop.error().message;
   if (program_) {
     end_program(armstack_GOAL_ABORTED, armstack_REASON_CANCELED, text);
   } else {
@@ -393,9 +397,10 @@ void Planner::advance_program() {
       return;
     }
     case armstack_STEP_WAIT: {
-      const double seconds = std::isfinite(step.duration_s)
-                                 ? std::clamp(step.duration_s, 0.0, robot_.proto.planner().max_duration_s())
-                                 : 0.0;
+      const double seconds =
+          std::isfinite(step.duration_s)
+              ? std::clamp(step.duration_s, 0.0, robot_.proto.planner().max_duration_s())
+              : 0.0;
       run.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(seconds));
       return;
@@ -410,8 +415,9 @@ void Planner::check_program_timers() {
     ++program_->index;
     return advance_program();
   }
-  end_program(armstack_GOAL_ABORTED, armstack_REASON_TIMEOUT,
-              fmt::format("step {} ({}): no end reported in time", program_->index + 1, step.label));
+  end_program(
+      armstack_GOAL_ABORTED, armstack_REASON_TIMEOUT,
+      fmt::format("step {} ({}): no end reported in time", program_->index + 1, step.label));
 }
 
 void Planner::end_program(armstack_GoalState state, armstack_ReasonCode reason,

@@ -1,9 +1,6 @@
 #include "armstack/testing/process.hpp"
 
-#include "armstack/runtime/child_process.hpp"
-
 #include <fcntl.h>
-#include <signal.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,11 +10,15 @@
 #include <stdexcept>
 #include <thread>
 
+#include "armstack/runtime/child_process.hpp"
+
 namespace armstack::testing {
 
 namespace {
 
-int decode(int status) { return runtime::exit_code(status); }
+int decode(int status) {
+  return runtime::exit_code(status);
+}
 
 pid_t spawn(const std::vector<std::string>& argv, const std::map<std::string, std::string>& env,
             const std::string& out_path, const std::string& err_path) {
@@ -40,7 +41,9 @@ std::string slurp(const std::filesystem::path& path) {
 
 }  // namespace
 
-std::string bin(const std::string& executable) { return std::string(ARMSTACK_BIN_DIR) + "/" + executable; }
+std::string bin(const std::string& executable) {
+  return std::string(ARMSTACK_BIN_DIR) + "/" + executable;
+}
 
 std::string source_path(const std::string& relative) {
   return std::string(ARMSTACK_SOURCE_DIR) + "/" + relative;
@@ -54,7 +57,10 @@ Process::Process(std::vector<std::string> argv, const std::map<std::string, std:
 }
 
 Process::Process(Process&& other) noexcept
-    : pid_(other.pid_), status_(other.status_), log_(std::move(other.log_)), name_(std::move(other.name_)) {
+    : pid_(other.pid_),
+      status_(other.status_),
+      log_(std::move(other.log_)),
+      name_(std::move(other.name_)) {
   other.pid_ = -1;
 }
 
@@ -90,7 +96,9 @@ int Process::stop(std::chrono::milliseconds grace) {
   return *status_;
 }
 
-std::string Process::output() const { return slurp(log_); }
+std::string Process::output() const {
+  return slurp(log_);
+}
 
 CommandResult run_command(std::vector<std::string> argv,
                           const std::map<std::string, std::string>& env,

@@ -67,7 +67,8 @@ TEST(RobotConfig, SemanticErrorsPointAtTheField) {
 }
 
 TEST(RobotConfig, AllProblemsReportedTogether) {
-  const std::string msg = message_of("name: \"bad-name\"\narm3r { d1_m: 0.4 d2_m: 0.3 d3_m: 0.3 }\n");
+  const std::string msg =
+      message_of("name: \"bad-name\"\narm3r { d1_m: 0.4 d2_m: 0.3 d3_m: 0.3 }\n");
   EXPECT_NE(msg.find("robot name 'bad-name'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("needs 3 joints"), std::string::npos) << msg;
 }
@@ -78,7 +79,8 @@ TEST(RobotConfig, MissingGeometryAndMissingFile) {
     load_robot("/nonexistent/robot.pbtxt");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.pbtxt: cannot open"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.pbtxt: cannot open"),
+              std::string::npos);
   }
 }
 

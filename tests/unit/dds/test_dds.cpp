@@ -41,7 +41,8 @@ TEST(DdsQos, ProfilesByNameAndUnknownNames) {
 }
 
 TEST(DdsQos, OverridesParseApplyAndExplainMistakes) {
-  const QosProfile p = parse_profile_override("state:depth=4,deadline_ms=50,reliability=best_effort");
+  const QosProfile p =
+      parse_profile_override("state:depth=4,deadline_ms=50,reliability=best_effort");
   EXPECT_EQ(p.history_depth, 4);
   EXPECT_EQ(p.deadline, std::chrono::milliseconds(50));
   EXPECT_EQ(p.reliability, Reliability::best_effort);
@@ -134,7 +135,9 @@ TEST(DdsPubSub, GuardConditionWakesAWaitSet) {
 TEST(DdsParticipant, BadConfigIsATypedErrorNamingTheConfig) {
   testing::TestDomain domain;
   try {
-    Participant p(DomainOptions{domain.id(), "<CycloneDDS><Domain><General><NoSuchThing/></General></Domain></CycloneDDS>"});
+    Participant p(DomainOptions{
+        domain.id(),
+        "<CycloneDDS><Domain><General><NoSuchThing/></General></Domain></CycloneDDS>"});
     FAIL() << "bad config accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("deployment config"), std::string::npos) << e.what();

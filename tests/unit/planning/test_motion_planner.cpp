@@ -19,7 +19,8 @@ void expect_within_limits(const config::RobotConfig& r, const PlannedMotion& m) 
       const auto& l = r.proto.joints(j).limits();
       ASSERT_GE(m.q(i, j), l.min_rad() - 1e-9);
       ASSERT_LE(m.q(i, j), l.max_rad() + 1e-9);
-      ASSERT_LE(std::abs(m.qd(i, j)), l.max_velocity() * (1 + 1e-6)) << "joint " << j << " t " << m.times[i];
+      ASSERT_LE(std::abs(m.qd(i, j)), l.max_velocity() * (1 + 1e-6))
+          << "joint " << j << " t " << m.times[i];
       ASSERT_LE(std::abs(m.qdd(i, j)), l.max_acceleration() * (1 + 1e-6)) << "joint " << j;
     }
     ASSERT_LE(m.v.row(i).norm(), p.max_speed_m_s() * (1 + 1e-6));
@@ -94,12 +95,14 @@ TEST_F(Arm3RPlanning, TooShortDurationIsStretchedOrRejectedNamingTheLimit) {
   const auto stretched = planner_.plan(r);
   ASSERT_TRUE(stretched) << stretched.error().message;
   EXPECT_GT(stretched->duration, 0.2);
-  EXPECT_NE(stretched->summary.find("stretched from 0.200 s"), std::string::npos) << stretched->summary;
+  EXPECT_NE(stretched->summary.find("stretched from 0.200 s"), std::string::npos)
+      << stretched->summary;
   r.on_limit = OnLimit::reject;
   const auto rejected = planner_.plan(r);
   ASSERT_FALSE(rejected);
   EXPECT_EQ(rejected.error().code, kinematics::ErrorCode::out_of_limits);
-  EXPECT_NE(rejected.error().message.find("0.200 s"), std::string::npos) << rejected.error().message;
+  EXPECT_NE(rejected.error().message.find("0.200 s"), std::string::npos)
+      << rejected.error().message;
 }
 
 TEST_F(Arm3RPlanning, FastestMoveTouchesALimit) {

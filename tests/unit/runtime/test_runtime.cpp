@@ -17,7 +17,8 @@ TEST(FixedRateLoop, KeepsItsScheduleAndCountsIterations) {
   FixedRateLoop loop(500.0);
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < 100; ++i) loop.wait_next();
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // Absolute-time wake-ups: 100 periods of 2 ms take at least 198 ms (never
   // less: it does not run ahead).
   EXPECT_GE(elapsed, 0.198);
@@ -63,7 +64,9 @@ TEST(HealthStatus, ReportsChanges) {
   EXPECT_EQ(to_string(ServiceState::degraded), "degraded");
 }
 
-TEST(Topics, NamespacedByRobot) { EXPECT_EQ(topics::name("arm3r", topics::kGoal), "arm3r/goal"); }
+TEST(Topics, NamespacedByRobot) {
+  EXPECT_EQ(topics::name("arm3r", topics::kGoal), "arm3r/goal");
+}
 
 }  // namespace
 }  // namespace armstack::runtime

@@ -13,11 +13,11 @@ namespace armstack::config {
 
 struct PlannedProcess {
   std::string name;
-  std::string host;                   // "" when the deployment names no hosts
-  std::string robot_path;             // resolved config file
+  std::string host;        // "" when the deployment names no hosts
+  std::string robot_path;  // resolved config file
   std::string robot_name;
   std::vector<std::string> services;
-  std::vector<uint32_t> joints;       // empty: all
+  std::vector<uint32_t> joints;  // empty: all
   // The executable (armstack_<service>, or armstack_allinone for several)
   // and its arguments, without the path of the bin directory.
   std::string executable;

@@ -20,8 +20,8 @@ class SourceMap {
   [[nodiscard]] std::string where(const google::protobuf::Message& message,
                                   const std::string& field, int index = -1) const;
   // The map of a nested message field (element `index` of a repeated one).
-  [[nodiscard]] SourceMap nested(const google::protobuf::Message& message,
-                                 const std::string& field, int index = -1) const;
+  [[nodiscard]] SourceMap nested(const google::protobuf::Message& message, const std::string& field,
+                                 int index = -1) const;
   [[nodiscard]] const std::string& file() const { return file_; }
 
  private:

@@ -90,6 +90,8 @@ class WaitSet {
   Entity entity_;
 };
 
-inline dds_duration_t to_dds(std::chrono::nanoseconds d) { return d.count(); }
+inline dds_duration_t to_dds(std::chrono::nanoseconds d) {
+  return d.count();
+}
 
 }  // namespace armstack::dds

@@ -18,8 +18,8 @@ struct QosProfile {
   Reliability reliability = Reliability::reliable;
   Durability durability = Durability::volatile_;
   int32_t history_depth = 1;  // keep-last depth; never keep-all in a control loop
-  std::optional<std::chrono::nanoseconds> deadline;           // offered by writers only
-  std::optional<std::chrono::nanoseconds> liveliness_lease;   // automatic liveliness
+  std::optional<std::chrono::nanoseconds> deadline;          // offered by writers only
+  std::optional<std::chrono::nanoseconds> liveliness_lease;  // automatic liveliness
 };
 
 // The stack's profiles (DESIGN.md "Topics and QoS"):

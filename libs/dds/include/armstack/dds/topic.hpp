@@ -16,10 +16,10 @@ namespace armstack::dds {
 template <class T>
 struct TopicTraits;
 
-#define ARMSTACK_DDS_TOPIC_TYPE(CType)                                                 \
-  template <>                                                                          \
-  struct TopicTraits<CType> {                                                          \
-    static const dds_topic_descriptor_t* descriptor() { return &CType##_desc; }        \
+#define ARMSTACK_DDS_TOPIC_TYPE(CType)                                          \
+  template <>                                                                   \
+  struct TopicTraits<CType> {                                                   \
+    static const dds_topic_descriptor_t* descriptor() { return &CType##_desc; } \
   }
 ARMSTACK_DDS_TOPIC_TYPE(armstack_GoalPose);
 ARMSTACK_DDS_TOPIC_TYPE(armstack_CartesianTrajectory);
@@ -76,9 +76,9 @@ class Writer {
   Writer(const Participant& participant, const std::string& topic, const QosProfile& profile)
       : participant_(&participant), topic_(participant, topic) {
     const Qos qos(profile, EndpointKind::writer);
-    entity_ = Entity(check(dds_create_writer(participant.handle(), topic_.handle(), qos.get(),
-                                             nullptr),
-                           "create writer for " + topic));
+    entity_ =
+        Entity(check(dds_create_writer(participant.handle(), topic_.handle(), qos.get(), nullptr),
+                     "create writer for " + topic));
   }
 
   // Fills in the stamp (source time now, next sequence number) and publishes.
@@ -115,11 +115,11 @@ class Reader {
   Reader(const Participant& participant, const std::string& topic, const QosProfile& profile)
       : participant_(&participant), topic_(participant, topic) {
     const Qos qos(profile, EndpointKind::reader);
-    entity_ = Entity(check(dds_create_reader(participant.handle(), topic_.handle(), qos.get(),
-                                             nullptr),
-                           "create reader for " + topic));
-    condition_ = Entity(check(
-        dds_create_readcondition(entity_.handle(), DDS_ANY_STATE), "create read condition"));
+    entity_ =
+        Entity(check(dds_create_reader(participant.handle(), topic_.handle(), qos.get(), nullptr),
+                     "create reader for " + topic));
+    condition_ = Entity(
+        check(dds_create_readcondition(entity_.handle(), DDS_ANY_STATE), "create read condition"));
   }
 
   // Takes every available sample and calls fn(const T&, const dds_sample_info_t&)

@@ -19,8 +19,8 @@ struct IkQuery {
 };
 
 struct LabelledSolution {
-  int branch_a = 0;  // 3R: base +1 front / -1 back; five-bar: s1
-  int branch_b = 0;  // 3R: sigma; five-bar: s4
+  int branch_a = 0;       // 3R: base +1 front / -1 back; five-bar: s1
+  int branch_b = 0;       // 3R: sigma; five-bar: s4
   bool elbow_up = false;  // 3R only
   bool within_limits = true;
   Eigen::VectorXd q, qd, qdd;  // qd/qdd zero-sized unless velocity/acceleration were asked

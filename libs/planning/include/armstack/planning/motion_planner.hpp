@@ -39,18 +39,24 @@ struct MotionRequest {
 };
 
 struct PlannedMotion {
-  std::vector<double> times;       // s from the start, uniform spacing, last = duration
-  Eigen::MatrixXd q, qd, qdd;      // points x joints
-  Eigen::MatrixXd p, v, a;         // points x 3: end effector
+  std::vector<double> times;   // s from the start, uniform spacing, last = duration
+  Eigen::MatrixXd q, qd, qdd;  // points x joints
+  Eigen::MatrixXd p, v, a;     // points x 3: end effector
   Motion motion = Motion::lin;
   double duration = 0;
-  std::string summary;             // one line for logs and status
+  std::string summary;  // one line for logs and status
 };
 
 // A limit broken by a sampled motion.
 struct Violation {
-  enum Kind { none, joint_position, joint_velocity, joint_acceleration, speed, acceleration } kind =
-      none;
+  enum Kind {
+    none,
+    joint_position,
+    joint_velocity,
+    joint_acceleration,
+    speed,
+    acceleration
+  } kind = none;
   int joint = -1;
   double value = 0, limit = 0, time = 0;
   double ratio = 0;  // how much faster than allowed, as a time-scaling factor (>1 = too fast)
@@ -86,7 +92,8 @@ class MotionPlanner {
                                                            const Laws& laws, double duration) const;
   // The worst broken limit; Cartesian limits only when `cartesian`.
   [[nodiscard]] Violation check(const PlannedMotion& motion, bool cartesian = true) const;
-  [[nodiscard]] double fastest_guess(const MotionRequest& request, const model::CartesianState& start,
+  [[nodiscard]] double fastest_guess(const MotionRequest& request,
+                                     const model::CartesianState& start,
                                      const Eigen::VectorXd& q_target) const;
 
   const config::RobotConfig& robot_;

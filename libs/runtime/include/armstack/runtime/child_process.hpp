@@ -9,10 +9,10 @@
 namespace armstack::runtime {
 
 struct SpawnOptions {
-  std::vector<std::string> argv;              // argv[0]: the executable's path
-  std::map<std::string, std::string> env;     // added to (or replacing in) this environment
-  int stdout_fd = -1;                         // -1: inherit
-  int stderr_fd = -1;                         // -1: inherit
+  std::vector<std::string> argv;           // argv[0]: the executable's path
+  std::map<std::string, std::string> env;  // added to (or replacing in) this environment
+  int stdout_fd = -1;                      // -1: inherit
+  int stderr_fd = -1;                      // -1: inherit
 };
 
 // fork + execve; the child gets its own process group, an empty signal mask

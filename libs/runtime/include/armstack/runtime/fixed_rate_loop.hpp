@@ -13,7 +13,7 @@ struct LoopStatistics {
   double period_p50_us = 0;
   double period_p99_us = 0;
   double period_max_us = 0;
-  uint64_t overruns = 0;    // ticks that started after the next tick was due
+  uint64_t overruns = 0;  // ticks that started after the next tick was due
   uint64_t iterations = 0;
 };
 

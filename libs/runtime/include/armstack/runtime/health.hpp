@@ -42,8 +42,8 @@ class HealthMonitor {
   // Takes new samples; call before the queries.
   void update();
   // True when some instance of `service` reported ready within `max_age`.
-  [[nodiscard]] bool ready(const std::string& service,
-                           std::chrono::milliseconds max_age = std::chrono::milliseconds(1000)) const;
+  [[nodiscard]] bool ready(const std::string& service, std::chrono::milliseconds max_age =
+                                                           std::chrono::milliseconds(1000)) const;
   // True when ready instances of `service` together serve joints 0..count-1
   // (per-joint controllers or drivers).
   [[nodiscard]] bool ready_for_all_joints(

@@ -2,8 +2,8 @@
 // What every service is: a class that runs until asked to stop, given a
 // participant and a robot config. It never owns main, so the same class
 // runs in its own executable or next to others in one process.
-#include <spdlog/logger.h>
 #include <spdlog/fmt/fmt.h>
+#include <spdlog/logger.h>
 
 #include <memory>
 #include <mutex>

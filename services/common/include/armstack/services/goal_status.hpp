@@ -17,8 +17,8 @@ armstack_ReasonCode reason_for(kinematics::ErrorCode code);
 class GoalStatusWriter {
  public:
   // `joint_mask`: the joints this stage answers for (0 = all).
-  GoalStatusWriter(const dds::Participant& participant, const std::string& robot,
-                   std::string stage, uint32_t joint_mask = 0);
+  GoalStatusWriter(const dds::Participant& participant, const std::string& robot, std::string stage,
+                   uint32_t joint_mask = 0);
   void publish(uint64_t goal_id, armstack_GoalState state, armstack_ReasonCode reason,
                const std::string& text, double progress = 0.0, int64_t trajectory_start_ns = 0);
   [[nodiscard]] dds::Writer<armstack_GoalStatus>& writer() { return writer_; }

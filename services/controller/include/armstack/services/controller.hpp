@@ -48,7 +48,7 @@ class Controller final : public runtime::Service {
   JointStateCache joint_states_;
   std::vector<control::JointController> loops_;  // one per entry of joints_
   bool holding_started_ = false;
-  Eigen::VectorXd hold_;                         // joint positions held without a goal
+  Eigen::VectorXd hold_;  // joint positions held without a goal
   std::optional<ActiveGoal> goal_;
   std::optional<ActiveGoal> pending_;  // received, waiting for its start time
   uint64_t newest_plan_ = 0;           // plans with a lower plan_seq arrived late: dropped
