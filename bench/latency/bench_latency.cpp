@@ -805,6 +805,7 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
         }
       });
     }
+    if (abort.requested()) break;  // not lost: we stopped waiting
     GoalTrace t;
     {
       std::lock_guard lock(observer.mutex);

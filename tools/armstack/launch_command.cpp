@@ -192,7 +192,7 @@ class Launcher {
     if (dir == nullptr)
       throw std::runtime_error("cannot create a folder for the DDS configuration");
     temp_dir_ = dir;
-    const std::string path = temp_dir_ + "/cyclonedds-" + o_.host + ".xml";
+    std::string path = temp_dir_ + "/cyclonedds-" + o_.host + ".xml";
     std::ofstream(path) << host_config(d_, o_.host);
     return path;
   }

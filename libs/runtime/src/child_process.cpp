@@ -23,8 +23,10 @@ pid_t spawn(const SpawnOptions& options) {
   }
   for (const auto& [k, v] : options.env) merged[k] = v;
   std::vector<std::string> env_strings;
+  env_strings.reserve(merged.size());
   for (const auto& [k, v] : merged) env_strings.push_back(k + "=" + v);
   std::vector<char*> envp;
+  envp.reserve(env_strings.size() + 1);
   for (auto& e : env_strings) envp.push_back(e.data());
   envp.push_back(nullptr);
 
