@@ -11,6 +11,7 @@
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/topics.hpp"
 #include "armstack/services/joint_state_cache.hpp"
+#include "armstack/testing/joint_states.hpp"
 #include "armstack/testing/process.hpp"
 #include "armstack/testing/test_domain.hpp"
 
@@ -86,18 +87,7 @@ class Pipeline : public ::testing::Test {
 
   // Latest joint positions after `samples` more state updates of every joint.
   Eigen::VectorXd positions_after(int samples) {
-    const auto deadline = std::chrono::steady_clock::now() + 30s;
-    for (int taken = 0; taken < samples;) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        ADD_FAILURE() << "joint states stopped arriving";
-        break;
-      }
-      states_->reader().wait_for_writers(1, 1s);
-      const size_t n = states_->update();
-      taken += static_cast<int>(n);
-      if (n == 0) std::this_thread::yield();
-    }
-    return states_->positions();
+    return testing::positions_after(*states_, samples);
   }
 
   testing::TestDomain domain_;

@@ -14,6 +14,7 @@
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/topics.hpp"
 #include "armstack/services/joint_state_cache.hpp"
+#include "armstack/testing/joint_states.hpp"
 #include "armstack/testing/process.hpp"
 #include "armstack/testing/test_domain.hpp"
 
@@ -117,17 +118,7 @@ class Motion : public ::testing::Test {
   }
 
   Eigen::VectorXd positions_after(int samples) {
-    const auto deadline = std::chrono::steady_clock::now() + 30s;
-    for (int taken = 0; taken < samples;) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        ADD_FAILURE() << "joint states stopped arriving";
-        break;
-      }
-      const size_t n = states_->update();
-      taken += static_cast<int>(n);
-      if (n == 0) std::this_thread::sleep_for(1ms);
-    }
-    return states_->positions();
+    return testing::positions_after(*states_, samples);
   }
 
   // Largest acceleration implied by consecutive commands: change of the

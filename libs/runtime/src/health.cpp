@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "armstack/runtime/joint_mask.hpp"
 #include "armstack/runtime/topics.hpp"
 
 namespace armstack::runtime {

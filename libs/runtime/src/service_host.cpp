@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "armstack/runtime/health.hpp"
+#include "armstack/runtime/joint_mask.hpp"
 
 namespace armstack::runtime {
 
@@ -139,10 +140,7 @@ int run_services_main(int argc, char** argv, const std::string& program,
   std::unique_ptr<HealthPublisher> health;
   try {
     // A process serving a subset of the joints says which.
-    uint32_t mask = 0;
-    if (joints.size() < robot->joint_count()) {
-      for (uint32_t j : joints) mask |= 1u << j;
-    }
+    const uint32_t mask = joints.size() < robot->joint_count() ? joint_mask(joints) : 0;
     health = std::make_unique<HealthPublisher>(*participant, robot->name(), mask);
   } catch (const std::exception& e) {
     log->error("cannot publish health: {}", e.what());

@@ -31,10 +31,6 @@ SampledTrajectory::SampledTrajectory(std::vector<double> times, Eigen::MatrixXd 
   }
 }
 
-Eigen::VectorXd SampledTrajectory::final_position() const {
-  return positions_.row(positions_.rows() - 1).transpose();
-}
-
 void SampledTrajectory::evaluate(double t, JointSample& out) const {
   const Eigen::Index last = positions_.rows() - 1;
   if (t <= 0.0 || last == 0) {

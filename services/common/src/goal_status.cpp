@@ -78,18 +78,6 @@ GoalStatusWriter::GoalStatusWriter(const dds::Participant& participant, const st
       stage_(std::move(stage)),
       joint_mask_(joint_mask) {}
 
-uint32_t joint_mask(const std::vector<uint32_t>& joints) {
-  uint32_t mask = 0;
-  for (uint32_t j : joints) mask |= 1u << j;
-  return mask;
-}
-
-bool covers_all(uint32_t mask, size_t joint_count) {
-  if (mask == 0) return true;
-  const uint32_t all = joint_count >= 32 ? ~0u : (1u << joint_count) - 1u;
-  return (mask & all) == all;
-}
-
 void GoalStatusWriter::publish(uint64_t goal_id, armstack_GoalState state,
                                armstack_ReasonCode reason, const std::string& text, double progress,
                                int64_t trajectory_start_ns) {

@@ -155,7 +155,7 @@ void Controller::check_goal(Clock::time_point now) {
                     goal_->start_wall_ns);
   }
   if (t < duration) return;
-  const Eigen::VectorXd target = goal_->trajectory.final_position();
+  const auto target = goal_->trajectory.final_position();
   double worst_error = 0, worst_velocity = 0;
   for (uint32_t j : joints_) {
     worst_error = std::max(worst_error, std::abs(target[j] - joint_states_.positions()[j]));

@@ -27,7 +27,10 @@ class SampledTrajectory {
   [[nodiscard]] double duration() const { return times_.empty() ? 0.0 : times_.back(); }
   [[nodiscard]] bool empty() const { return times_.empty(); }
   [[nodiscard]] Eigen::Index joint_count() const { return positions_.cols(); }
-  [[nodiscard]] Eigen::VectorXd final_position() const;
+  // A view (no copy): the controller reads it every tick while settling.
+  [[nodiscard]] auto final_position() const {
+    return positions_.row(positions_.rows() - 1).transpose();
+  }
 
  private:
   std::vector<double> times_;

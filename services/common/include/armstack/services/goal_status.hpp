@@ -6,6 +6,7 @@
 
 #include "armstack/dds/topic.hpp"
 #include "armstack/kinematics/expected.hpp"
+#include "armstack/runtime/joint_mask.hpp"
 
 namespace armstack::services {
 
@@ -29,9 +30,7 @@ class GoalStatusWriter {
   uint32_t joint_mask_;
 };
 
-// Bit j for every joint in `joints`.
-uint32_t joint_mask(const std::vector<uint32_t>& joints);
-// True when `mask` (0 = all) covers joints 0..count-1.
-bool covers_all(uint32_t mask, size_t joint_count);
+using runtime::covers_all;
+using runtime::joint_mask;
 
 }  // namespace armstack::services
