@@ -1,2 +1,3 @@
 add_subdirectory(ik)
 add_subdirectory(latency)
+add_subdirectory(record)

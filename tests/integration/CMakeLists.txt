@@ -5,7 +5,7 @@ armstack_add_gtest(NAME test_integration_goal SOURCES test_goal_pipeline.cpp
 add_dependencies(test_integration_goal armstack armstack_planner armstack_ik armstack_controller armstack_gripper armstack_allinone
   armstack_motor_driver)
 
-armstack_add_gtest(NAME test_integration_cli SOURCES test_cli.cpp
+armstack_add_gtest(NAME test_integration_cli SOURCES test_cli.cpp test_plot_cli.cpp
   DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(test_integration_cli armstack)
 
@@ -18,3 +18,26 @@ armstack_add_gtest(NAME test_integration_deployments SOURCES test_deployments.cp
   DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration TIMEOUT 180)
 add_dependencies(test_integration_deployments armstack armstack_planner armstack_ik
   armstack_controller armstack_motor_driver armstack_gripper armstack_allinone)
+
+armstack_add_gtest(NAME test_integration_recording SOURCES test_recording.cpp
+  DEPS armstack::test_support armstack::log nlohmann_json::nlohmann_json
+  LABELS integration TIMEOUT 120)
+add_dependencies(test_integration_recording armstack armstack_planner armstack_ik
+  armstack_controller armstack_motor_driver armstack_gripper)
+
+armstack_add_gtest(NAME test_integration_replay SOURCES test_replay.cpp replay_fixture.cpp
+  DEPS armstack::test_support armstack::log armstack::dyntype nlohmann_json::nlohmann_json
+  LABELS integration TIMEOUT 180)
+add_dependencies(test_integration_replay armstack dyntype_publisher)
+
+# Ecosystem check: the log read by the official MCAP reader and Foxglove's
+# OMG IDL decoder under node (tests/ecosystem; scripts/setup runs npm ci).
+armstack_add_gtest(NAME test_ecosystem
+  SOURCES ${PROJECT_SOURCE_DIR}/tests/ecosystem/test_ecosystem.cpp replay_fixture.cpp
+  DEPS armstack::test_support armstack::log armstack::dyntype nlohmann_json::nlohmann_json
+  LABELS integration TIMEOUT 120)
+target_include_directories(test_ecosystem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_ecosystem PRIVATE
+  ARMSTACK_ECOSYSTEM_DIR="${PROJECT_SOURCE_DIR}/tests/ecosystem")
+armstack_add_gtest(NAME test_integration_accuracy SOURCES test_accuracy.cpp DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration TIMEOUT 90)
+add_dependencies(test_integration_accuracy armstack armstack_allinone)

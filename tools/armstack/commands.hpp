@@ -25,5 +25,11 @@ Run add_program_command(CLI::App& app);
 Run add_launch_command(CLI::App& app);
 Run add_status_command(CLI::App& app);
 Run add_deploy_command(CLI::App& app);
+Run add_plot_command(CLI::App& app);
+Run add_record_command(CLI::App& app);
+Run add_log_command(CLI::App& app);
+Run add_replay_command(CLI::App& app);
+Run add_topic_command(CLI::App& app);
+Run add_accuracy_command(CLI::App& app);
 
 }  // namespace armstack::cli

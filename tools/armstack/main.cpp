@@ -28,6 +28,12 @@ int main(int argc, char** argv) {
       armstack::cli::add_deploy_command);
   add("ik", "inverse kinematics: every solution of a target", armstack::cli::add_ik_command);
   add("fk", "forward kinematics of a joint configuration", armstack::cli::add_fk_command);
+  add("plot", "SVG figures and index.html of a control log", armstack::cli::add_plot_command);
+  add("record", "record DDS topics to an MCAP file", armstack::cli::add_record_command);
+  add("log", "MCAP recordings: info, echo, export, recover", armstack::cli::add_log_command);
+  add("replay", "republish a recorded MCAP log on DDS with its timing", armstack::cli::add_replay_command);
+  add("topic", "live topics: list, echo, hz", armstack::cli::add_topic_command);
+  add("accuracy", "ISO 9283 positioning test (AP, RP)", armstack::cli::add_accuracy_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -125,7 +125,71 @@ LoadedProgram validate(RobotProgram proto, const std::string& file, const Source
   return program;
 }
 
+LoadedPoseSet validate_poses(PoseSet proto, const std::string& file, const SourceMap& map,
+                             const RobotConfig& robot) {
+  std::string problems;
+  const auto add = [&](const std::string& where, const std::string& what) {
+    problems += (problems.empty() ? "" : "\n") + where + ": " + what;
+  };
+  if (proto.has_robot() && proto.robot() != robot.name()) {
+    add(map.where(proto, "robot"),
+        "pose set is written for robot '" + proto.robot() + "', not for '" + robot.name() + "'");
+  }
+  if (proto.move_duration_s() < 0 || !std::isfinite(proto.move_duration_s())) {
+    add(map.where(proto, "move_duration_s"), "move_duration_s must be >= 0");
+  }
+  const bool planar = robot.kind == RobotKind::five_bar;
+  LoadedPoseSet set;
+  set.path = file;
+  if (proto.poses_size() < 2) {
+    add(map.file(), "a pose set needs at least two poses { name: … x: … y: …" +
+                        std::string(planar ? "" : " z: …") + " }");
+  }
+  for (int i = 0; i < proto.poses_size(); ++i) {
+    const auto& p = proto.poses(i);
+    const std::string where = map.where(proto, "poses", i);
+    if (p.name().empty()) {
+      add(where, "pose " + std::to_string(i + 1) + " needs a name");
+      continue;
+    }
+    if (!p.has_x() || !p.has_y() || (!planar && !p.has_z())) {
+      add(where, "pose '" + p.name() + "' needs x, y" + (planar ? "" : " and z") + " (m)");
+      continue;
+    }
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
+      add(where, "pose '" + p.name() + "' has a non-finite coordinate");
+      continue;
+    }
+    bool duplicate = false;
+    for (const auto& q : set.poses) duplicate = duplicate || q.name == p.name();
+    if (duplicate) {
+      add(where, "pose '" + p.name() + "' is defined twice");
+      continue;
+    }
+    set.poses.push_back({p.name(), Eigen::Vector3d(p.x(), p.y(), planar ? 0.0 : p.z())});
+    set.where.push_back(where);
+  }
+  if (!problems.empty()) throw ConfigError(problems);
+  set.proto = std::move(proto);
+  return set;
+}
+
 }  // namespace
+
+LoadedPoseSet parse_pose_set(const std::string& text, const std::string& file,
+                             const RobotConfig& robot) {
+  PoseSet proto;
+  google::protobuf::TextFormat::ParseInfoTree tree;
+  parse_text(text, file, proto, &tree);
+  return validate_poses(std::move(proto), file, SourceMap(file, &tree), robot);
+}
+
+LoadedPoseSet load_pose_set(const std::filesystem::path& path, const RobotConfig& robot) {
+  PoseSet proto;
+  google::protobuf::TextFormat::ParseInfoTree tree;
+  parse_text_file(path, proto, &tree);
+  return validate_poses(std::move(proto), path.string(), SourceMap(path.string(), &tree), robot);
+}
 
 LoadedProgram parse_program(const std::string& text, const std::string& file,
                             const RobotConfig& robot) {

@@ -35,4 +35,26 @@ LoadedProgram load_program(const std::filesystem::path& path, const RobotConfig&
 LoadedProgram parse_program(const std::string& text, const std::string& file,
                             const RobotConfig& robot);
 
+// A positioning test's poses (deploy/poses/*.pbtxt), in visiting order.
+struct NamedPose {
+  std::string name;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, robot base frame
+};
+
+struct LoadedPoseSet {
+  PoseSet proto;
+  std::filesystem::path path;
+  std::vector<NamedPose> poses;
+  // "file:line:col" of each pose, for errors found later (reachability).
+  std::vector<std::string> where;
+};
+
+// Parses and validates (every problem at its file:line:col: unknown fields,
+// poses without a name or coordinates, duplicate names, a set for another
+// robot, fewer than two poses, a negative move_duration_s). Reachability is
+// the caller's: config knows no kinematics.
+LoadedPoseSet load_pose_set(const std::filesystem::path& path, const RobotConfig& robot);
+LoadedPoseSet parse_pose_set(const std::string& text, const std::string& file,
+                             const RobotConfig& robot);
+
 }  // namespace armstack::config

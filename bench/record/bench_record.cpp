@@ -1,0 +1,282 @@
+// bench_record: how fast the Recorder (libs/recording) records, against a
+// minimal raw Cyclone reader measured in the same run.
+//
+// For each payload size (64 B, 1 KiB, 16 KiB of sequence<octet> in an
+// armstack::BenchPayload with a Stamp), this executable forks itself as a
+// publisher (`--publish DOMAIN SIZE SECONDS`, hidden) that writes as fast as
+// it can for SECONDS on bench/record: reliable, keep-all, so a slow reader
+// slows the writer down instead of losing samples; the throughput is then
+// the reader's. Two phases per size, each with a fresh publisher:
+//   raw       a reader with the same QoS whose listener takes with
+//             dds_takecdr, reads stamp.seq (gaps = loss) and releases
+//   recorder  a Recorder writing bench-logs/record_<size>.mcap (zstd chunks)
+// Rate = samples / (last - first reception); MB/s counts the serialized
+// sample; CPU % = this process's user+system time / wall time of the phase;
+// ratio = recorder samples/s / raw samples/s.
+//
+// Usage: bench_record [--json] [--seconds S] [--domain D]
+#include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "armstack/dds/entity.hpp"
+#include "armstack/log/mcap_reader.hpp"
+#include "armstack/recording/endpoint.hpp"
+#include "armstack/recording/recorder.hpp"
+#include "bench.h"
+
+namespace {
+
+using namespace std::chrono_literals;
+constexpr const char* kTopic = "bench/record";
+
+dds_qos_t* bench_qos() {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
+  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  return q;
+}
+
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
+}
+
+int publish(uint32_t domain, uint32_t size, double seconds) {
+  armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
+  const dds_entity_t topic =
+      dds_create_topic(participant.handle(), &armstack_BenchPayload_desc, kTopic, nullptr, nullptr);
+  dds_qos_t* q = bench_qos();
+  const dds_entity_t writer = dds_create_writer(participant.handle(), topic, q, nullptr);
+  dds_delete_qos(q);
+  if (writer < 0) return 1;
+  (void)dds_set_status_mask(writer, DDS_PUBLICATION_MATCHED_STATUS);
+  const auto wait_end = std::chrono::steady_clock::now() + 20s;
+  for (;;) {
+    dds_publication_matched_status_t st{};
+    (void)dds_get_publication_matched_status(writer, &st);
+    if (st.current_count > 0) break;
+    if (std::chrono::steady_clock::now() > wait_end) return 2;
+    std::this_thread::sleep_for(1ms);
+  }
+  std::this_thread::sleep_for(100ms);  // let discovery settle both ways
+  std::vector<uint8_t> bytes(size, 0x5a);
+  armstack_BenchPayload sample{};
+  sample.data._buffer = bytes.data();
+  sample.data._length = size;
+  sample.data._maximum = size;
+  sample.data._release = false;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  uint64_t seq = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    for (int i = 0; i < 64; ++i) {
+      sample.stamp.seq = ++seq;
+      sample.stamp.source_time_ns = dds_time();
+      if (dds_write(writer, &sample) != DDS_RETCODE_OK) return 3;
+    }
+  }
+  (void)dds_wait_for_acks(writer, DDS_SECS(30));
+  return 0;
+}
+
+pid_t spawn_publisher(const char* self, uint32_t domain, uint32_t size, double seconds) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string d = std::to_string(domain), s = std::to_string(size),
+                      t = std::to_string(seconds);
+    execl(self, self, "--publish", d.c_str(), s.c_str(), t.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_child(pid_t pid) {
+  int status = 0;
+  (void)waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+struct Result {
+  uint64_t samples = 0;
+  uint64_t lost = 0;
+  uint64_t queue_dropped = 0;  // recorder only: part of lost
+  uint64_t bytes = 0;
+  double seconds = 0;
+  double cpu_percent = 0;
+  [[nodiscard]] double rate() const {
+    return seconds > 0 ? static_cast<double>(samples) / seconds : 0;
+  }
+  [[nodiscard]] double mbps() const {
+    return seconds > 0 ? static_cast<double>(bytes) / seconds / 1e6 : 0;
+  }
+};
+
+struct RawReader {
+  std::atomic<uint64_t> samples{0}, bytes{0}, lost{0};
+  uint64_t last_seq = 0;
+  int64_t first = 0, last = 0;
+  static void on_data(dds_entity_t reader, void* arg) {
+    auto* self = static_cast<RawReader*>(arg);
+    ddsi_serdata* data[64];
+    dds_sample_info_t infos[64];
+    dds_return_t n;
+    while ((n = dds_takecdr(reader, data, 64, infos, DDS_ANY_STATE)) > 0) {
+      const int64_t now = dds_time();
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (infos[i].valid_data) {
+          uint8_t prefix[armstack::recording::kSeqPrefixBytes];
+          const uint32_t size = ddsi_serdata_size(data[i]);
+          const size_t len = std::min<size_t>(size, sizeof prefix);
+          ddsi_serdata_to_ser(data[i], 0, len, prefix);
+          if (auto seq = armstack::recording::read_seq({prefix, len}, {})) {
+            if (self->last_seq != 0 && *seq > self->last_seq + 1) {
+              self->lost += *seq - self->last_seq - 1;
+            }
+            self->last_seq = *seq;
+          }
+          if (self->first == 0) self->first = now;
+          self->last = now;
+          self->bytes += size;
+          ++self->samples;
+        }
+        ddsi_serdata_unref(data[i]);
+      }
+    }
+  }
+};
+
+Result run_raw(const char* self, uint32_t domain, uint32_t size, double seconds) {
+  armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
+  const dds_entity_t topic =
+      dds_create_topic(participant.handle(), &armstack_BenchPayload_desc, kTopic, nullptr, nullptr);
+  RawReader raw;
+  dds_qos_t* q = bench_qos();
+  dds_listener_t* l = dds_create_listener(&raw);
+  dds_lset_data_available(l, &RawReader::on_data);
+  const double cpu0 = cpu_seconds();
+  const auto t0 = std::chrono::steady_clock::now();
+  const dds_entity_t reader = dds_create_reader(participant.handle(), topic, q, l);
+  dds_delete_listener(l);
+  dds_delete_qos(q);
+  const pid_t pub = spawn_publisher(self, domain, size, seconds);
+  wait_child(pub);
+  std::this_thread::sleep_for(100ms);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Result r;
+  r.cpu_percent = 100.0 * (cpu_seconds() - cpu0) / wall;
+  (void)dds_delete(reader);
+  r.samples = raw.samples;
+  r.bytes = raw.bytes;
+  r.lost = raw.lost;
+  r.seconds = static_cast<double>(raw.last - raw.first) * 1e-9;
+  return r;
+}
+
+Result run_recorder(const char* self, uint32_t domain, uint32_t size, double seconds,
+                    const std::string& file) {
+  armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
+  armstack::recording::RecorderOptions o;
+  o.output = file;
+  o.include = kTopic;
+  const double cpu0 = cpu_seconds();
+  const auto t0 = std::chrono::steady_clock::now();
+  Result r;
+  {
+    armstack::recording::Recorder recorder(participant, o);
+    const pid_t pub = spawn_publisher(self, domain, size, seconds);
+    wait_child(pub);
+    recorder.stop();  // drains the queue and closes the file
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.cpu_percent = 100.0 * (cpu_seconds() - cpu0) / wall;
+    const auto losses = recorder.losses();
+    r.lost = losses.total();
+    r.queue_dropped = losses.queue_dropped();
+    r.samples = recorder.stats().written;
+  }
+  const armstack::log::McapReader reader(file);
+  const auto& st = reader.statistics();
+  r.seconds = static_cast<double>(st.message_end_time - st.message_start_time) * 1e-9;
+  r.bytes = r.samples * (static_cast<uint64_t>(size) + 24);  // header + stamp + length
+  return r;
+}
+
+nlohmann::ordered_json to_json(const Result& r) {
+  return {{"samples", r.samples}, {"samples_per_s", r.rate()},
+          {"mb_per_s", r.mbps()}, {"cpu_percent", r.cpu_percent},
+          {"lost", r.lost},       {"seconds", r.seconds}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 5 && std::strcmp(argv[1], "--publish") == 0) {
+    return publish(static_cast<uint32_t>(std::stoul(argv[2])),
+                   static_cast<uint32_t>(std::stoul(argv[3])), std::stod(argv[4]));
+  }
+  bool json = false;
+  double seconds = 3.0;
+  uint32_t domain = 231;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json") {
+      json = true;
+    } else if (a == "--seconds" && i + 1 < argc) {
+      seconds = std::stod(argv[++i]);
+    } else if (a == "--domain" && i + 1 < argc) {
+      domain = static_cast<uint32_t>(std::stoul(argv[++i]));
+    } else {
+      std::cerr << "usage: bench_record [--json] [--seconds S] [--domain D]\n";
+      return 2;
+    }
+  }
+  const std::filesystem::path dir = std::filesystem::path(ARMSTACK_BINARY_DIR) / "bench-logs";
+  std::filesystem::create_directories(dir);
+  nlohmann::ordered_json out;
+  out["benchmark"] = "record";
+  out["seconds_per_phase"] = seconds;
+  nlohmann::ordered_json sizes = nlohmann::ordered_json::array();
+  bool ok = true;
+  for (uint32_t size : {64u, 1024u, 16384u}) {
+    const Result raw = run_raw(argv[0], domain, size, seconds);
+    const Result rec = run_recorder(argv[0], domain, size, seconds,
+                                    (dir / ("record_" + std::to_string(size) + ".mcap")).string());
+    const double ratio = raw.rate() > 0 ? rec.rate() / raw.rate() : 0;
+    nlohmann::ordered_json s;
+    s["payload_bytes"] = size;
+    s["raw"] = to_json(raw);
+    s["recorder"] = to_json(rec);
+    s["ratio_to_raw"] = ratio;
+    s["goal_met"] = ratio >= 0.9 && rec.lost == 0;
+    ok = ok && s["goal_met"].get<bool>();
+    sizes.push_back(s);
+    if (!json) {
+      std::printf(
+          "%6u B  raw %9.0f/s %8.1f MB/s cpu %5.1f%% lost %llu | recorder %9.0f/s %8.1f MB/s "
+          "cpu %5.1f%% lost %llu | ratio %.3f\n",
+          size, raw.rate(), raw.mbps(), raw.cpu_percent, static_cast<unsigned long long>(raw.lost),
+          rec.rate(), rec.mbps(), rec.cpu_percent, static_cast<unsigned long long>(rec.lost),
+          ratio);
+    }
+  }
+  out["sizes"] = sizes;
+  out["goal_met"] = ok;
+  if (json) std::cout << out.dump() << "\n";
+  return 0;
+}

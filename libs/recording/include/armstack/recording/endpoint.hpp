@@ -1,0 +1,82 @@
+#pragma once
+// What the recorder derives from a discovered writer and its type: the
+// channel metadata contract shared with replay, the reader QoS, where
+// stamp.seq sits in a serialized sample, topic filters and split names.
+#include <dds/dds.h>
+
+#include <cstdint>
+#include <optional>
+#include <regex>
+#include <span>
+#include <string>
+
+#include "armstack/dyntype/model.hpp"
+#include "armstack/log/records.hpp"
+
+namespace armstack::recording {
+
+// The writer QoS a recording keeps (and replay re-creates).
+struct WriterQos {
+  bool reliable = true;
+  bool transient_local = false;
+  bool keep_all = false;
+  int32_t depth = 1;                           // keep-last depth (keep_all: 0)
+  std::optional<int64_t> deadline_ns;          // when finite
+  std::optional<int64_t> liveliness_lease_ns;  // when finite
+};
+
+// Missing policies take the DDS defaults for writers (reliable, volatile,
+// keep-last 1, no deadline, infinite lease).
+WriterQos writer_qos_from(const dds_qos_t* qos);
+
+// Channel metadata (the contract with libs/replay): "dds.type_name",
+// "dds.reliability" reliable|best_effort, "dds.durability"
+// volatile|transient_local, "dds.history_depth" (0 = keep-all),
+// "dds.keyed" true|false, and "dds.deadline_ns", "dds.liveliness_lease_ns"
+// when set.
+log::StringMap channel_metadata(const std::string& type_name, const WriterQos& qos, bool keyed);
+
+// Reader QoS that matches the writer and loses nothing: same reliability and
+// durability (a transient-local writer's history arrives on matching),
+// keep-all when reliable, else keep-last max(depth, min_depth).
+dds_qos_t* reader_qos_for(const WriterQos& writer, int32_t min_depth = 1000);
+
+// True when the top-level struct has a @key member.
+bool is_keyed(const dyntype::TypeLibrary& library);
+
+// Where stamp.seq is in a sample whose type starts with armstack::Stamp
+// (int64 source_time_ns, uint64 seq). nullopt for other types.
+struct StampLayout {
+  bool top_appendable = false;    // XCDR2: a DHEADER before the members
+  bool stamp_appendable = false;  // XCDR2: a DHEADER before the Stamp's members
+};
+std::optional<StampLayout> stamp_layout(const dyntype::TypeLibrary& library);
+
+// Bytes of a sample (from its start, encapsulation header included) that
+// read_seq needs at most.
+inline constexpr size_t kSeqPrefixBytes = 28;
+
+// stamp.seq of a serialized sample (its first bytes suffice), or nullopt
+// when the bytes are too short or the encapsulation is not XCDR1/XCDR2.
+std::optional<uint64_t> read_seq(std::span<const uint8_t> prefix, const StampLayout& layout);
+
+// Include/exclude filter on topic names (ECMAScript regexes, whole name).
+class TopicFilter {
+ public:
+  // Empty include: every topic; empty exclude: none. Throws
+  // std::invalid_argument naming the bad regex.
+  TopicFilter(const std::string& include, const std::string& exclude);
+  [[nodiscard]] bool matches(const std::string& topic) const;
+
+ private:
+  std::optional<std::regex> include_;
+  std::optional<std::regex> exclude_;
+};
+
+// "run.mcap", index 1 -> "run_0001.mcap" (".mcap" added when missing).
+std::string split_file_name(const std::string& base, unsigned index);
+
+// "0110a3f2…" (16 bytes as hex).
+std::string guid_hex(const dds_guid_t& guid);
+
+}  // namespace armstack::recording

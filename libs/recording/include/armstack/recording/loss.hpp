@@ -1,0 +1,80 @@
+#pragma once
+// Loss accounting of a recording: sequence gaps per writer (from the
+// sample's stamp.seq), samples the recorder itself dropped (queue full) and
+// samples it could not write (disk errors).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "armstack/log/records.hpp"
+
+namespace armstack::recording {
+
+// One run of missing sequence numbers, [first, last], noticed at log_time.
+struct Gap {
+  uint64_t first = 0;
+  uint64_t last = 0;
+  uint64_t log_time = 0;
+};
+
+// Sequence numbers of one writer. The first sample seen sets the baseline
+// (samples written before the recorder matched are not losses); a sample
+// arriving late (after a higher one) fills its gap again, so lost() is
+// "numbers in [first, highest] never received".
+class SeqTracker {
+ public:
+  static constexpr size_t kMaxGaps = 16;  // kept for the report; the rest only counted
+  void observe(uint64_t seq, uint64_t log_time);
+  [[nodiscard]] uint64_t received() const { return received_; }
+  [[nodiscard]] uint64_t first() const { return first_; }
+  [[nodiscard]] uint64_t highest() const { return highest_; }
+  [[nodiscard]] uint64_t lost() const;
+  [[nodiscard]] uint64_t late() const { return late_; }
+  [[nodiscard]] const std::vector<Gap>& gaps() const { return gaps_; }
+
+ private:
+  uint64_t received_ = 0;
+  uint64_t first_ = 0;
+  uint64_t highest_ = 0;
+  uint64_t late_ = 0;
+  std::vector<Gap> gaps_;
+};
+
+struct WriterLoss {
+  std::string writer;  // GUID as hex, or "handle:<n>" when discovery had not named it
+  uint64_t received = 0;
+  uint64_t lost = 0;  // sequence gaps
+  uint64_t first_seq = 0;
+  uint64_t last_seq = 0;
+  std::vector<Gap> gaps;
+};
+
+struct TopicLoss {
+  std::string topic;
+  uint64_t received = 0;       // samples taken from DDS
+  uint64_t written = 0;        // messages written to MCAP
+  uint64_t lost = 0;           // sum of the writers' sequence gaps
+  uint64_t queue_dropped = 0;  // recorder queue full
+  uint64_t disk_errors = 0;    // taken but not written (write failed)
+  bool has_seq = false;        // the type starts with armstack::Stamp
+  std::vector<WriterLoss> writers;
+};
+
+struct LossReport {
+  std::vector<TopicLoss> topics;
+  [[nodiscard]] uint64_t lost() const;
+  [[nodiscard]] uint64_t queue_dropped() const;
+  [[nodiscard]] uint64_t disk_errors() const;
+  [[nodiscard]] uint64_t total() const { return lost() + queue_dropped() + disk_errors(); }
+  // The "losses" Metadata record: "total.lost", "total.queue_dropped",
+  // "total.disk_errors", per topic "topic.<name>.{received,written,lost,
+  // queue_dropped,disk_errors}" and per writer "writer.<name>.<guid>" =
+  // "received=N lost=M seq=A..B gaps=a-b@t;...".
+  [[nodiscard]] log::StringMap to_metadata() const;
+  // One line: "lost 0, queue drops 0, disk errors 0 (12 topics, 34567 samples)".
+  [[nodiscard]] std::string one_line() const;
+  // The summary printed at exit: the line above plus a line per topic with losses.
+  [[nodiscard]] std::string describe() const;
+};
+
+}  // namespace armstack::recording

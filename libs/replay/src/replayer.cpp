@@ -1,0 +1,301 @@
+#include "armstack/replay/replayer.hpp"
+
+#include <cmath>
+#include <map>
+#include <regex>
+#include <stdexcept>
+#include <thread>
+
+#include "armstack/dds/entity.hpp"
+#include "armstack/dds/topic.hpp"
+#include "armstack/dyntype/error.hpp"
+#include "armstack/dyntype/idl.hpp"
+#include "armstack/log/mcap_reader.hpp"
+#include "armstack/replay/raw_writer.hpp"
+
+namespace armstack::replay {
+
+using Clock = std::chrono::steady_clock;
+
+Remap parse_remap(const std::string& spec) {
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos || colon == 0) {
+    throw std::invalid_argument("remap '" + spec + "': expected FROM:TO");
+  }
+  return {spec.substr(0, colon), spec.substr(colon + 1)};
+}
+
+std::string apply_remaps(const std::vector<Remap>& remaps, const std::string& topic) {
+  for (const Remap& r : remaps) {
+    if (topic.compare(0, r.from.size(), r.from) == 0) return r.to + topic.substr(r.from.size());
+  }
+  return topic;
+}
+
+namespace {
+struct StopIteration {};  // unwinds the reader's message loop
+}  // namespace
+
+struct Replayer::Impl {
+  ReplayOptions options;
+  log::McapReader reader;
+  std::unique_ptr<dds::Participant> participant;
+  std::map<uint16_t, std::unique_ptr<RawWriter>> writers;
+  std::vector<ChannelSummary> summaries;
+  std::vector<std::string> skipped;
+  uint64_t window_start = 0;  // log_time ns, inclusive
+  uint64_t window_end = 0;    // log_time ns, inclusive
+
+  mutable std::mutex mutex;
+  std::condition_variable cv;
+  bool paused = false;
+  bool step_requested = false;
+  bool stop_requested = false;
+  Clock::time_point t0;           // when the pass's first message (went) out
+  Clock::time_point pause_start;  // while paused
+  ReplayProgress progress;
+
+  explicit Impl(ReplayOptions o) : options(std::move(o)) {
+    if (!(options.rate > 0) || !std::isfinite(options.rate)) {
+      throw std::invalid_argument("rate must be a positive number");
+    }
+    reader.open(options.file);
+    const std::regex include(options.include.empty() ? std::string(".*") : options.include,
+                             std::regex::ECMAScript);
+    const std::optional<std::regex> exclude =
+        options.exclude.empty() ? std::nullopt
+                                : std::optional<std::regex>(std::regex(options.exclude));
+
+    const uint64_t first = reader.statistics().message_start_time;
+    auto offset_ns = [&](double s) {
+      if (s < 0) throw std::invalid_argument("start/end offsets must be >= 0");
+      return first + static_cast<uint64_t>(std::llround(s * 1e9));
+    };
+    window_start = options.start_s ? offset_ns(*options.start_s) : first;
+    window_end = options.end_s ? offset_ns(*options.end_s) : UINT64_MAX;
+    if (window_end < window_start) throw std::invalid_argument("--end is before --start");
+
+    // Channels to replay.
+    struct Pending {
+      const log::Channel* channel;
+      std::string type_name;
+      std::optional<KeyExtractor> key;
+      std::optional<dds_data_representation_id_t> representation;
+      uint64_t count = 0;
+    };
+    std::map<uint16_t, Pending> pending;
+    for (const auto& [id, ch] : reader.channels()) {
+      const std::string why = [&]() -> std::string {
+        if (!std::regex_search(ch.topic, include)) return "not selected by --topics";
+        if (exclude && std::regex_search(ch.topic, *exclude)) return "excluded by --exclude";
+        if (ch.message_encoding != "cdr") return "message encoding '" + ch.message_encoding + "'";
+        return {};
+      }();
+      if (!why.empty()) {
+        skipped.push_back(ch.topic + ": " + why);
+        continue;
+      }
+      Pending p{&ch, {}, std::nullopt, std::nullopt, 0};
+      const log::Schema* schema = reader.schema(ch.schema_id);
+      const auto tn = ch.metadata.find("dds.type_name");
+      p.type_name = tn != ch.metadata.end() ? tn->second : schema ? schema->name : "";
+      if (p.type_name.empty()) {
+        skipped.push_back(ch.topic + ": no DDS type name (no schema, no dds.type_name)");
+        continue;
+      }
+      if (keyed_from_metadata(ch.metadata)) {
+        try {
+          if (schema == nullptr || schema->encoding != "omgidl") {
+            throw dyntype::Error("no omgidl schema to find the key fields in");
+          }
+          dyntype::ParseOptions po;
+          po.top_level = schema->name;
+          p.key.emplace(dyntype::parse_idl(schema->data_as_text(), po));
+        } catch (const std::exception& e) {
+          skipped.push_back(ch.topic + ": keyed, but " + e.what());
+          continue;
+        }
+      }
+      pending.emplace(id, std::move(p));
+    }
+
+    // One pass to count what will go out and see each channel's encoding.
+    reader.for_each_message([&](const log::MessageView& m) {
+      const auto it = pending.find(m.channel_id);
+      if (it == pending.end() || m.log_time < window_start || m.log_time > window_end) return;
+      ++it->second.count;
+      if (!it->second.representation) it->second.representation = representation_of(m.data);
+    });
+
+    participant =
+        std::make_unique<dds::Participant>(dds::DomainOptions{options.domain, options.dds_config});
+    for (auto& [id, p] : pending) {
+      if (p.count == 0) {
+        skipped.push_back(p.channel->topic + ": no messages in the selected time window");
+        continue;
+      }
+      RawWriterOptions wo;
+      wo.topic = apply_remaps(options.remaps, p.channel->topic);
+      wo.type_name = p.type_name;
+      wo.qos = qos_from_metadata(p.channel->metadata);
+      wo.key = p.key;
+      wo.representation = p.representation.value_or(DDS_DATA_REPRESENTATION_XCDR1);
+      dds::validate_topic_name(wo.topic);
+      writers.emplace(id, std::make_unique<RawWriter>(participant->handle(), wo));
+      summaries.push_back({p.channel->topic, wo.topic, p.type_name, p.count});
+      progress.total += p.count;
+    }
+    const uint64_t end_time = std::min(window_end, reader.statistics().message_end_time);
+    progress.duration_s = end_time > window_start ? double(end_time - window_start) * 1e-9 : 0.0;
+    paused = options.start_paused;
+    progress.paused = paused;
+    pause_start = Clock::now();
+  }
+
+  void wait_for_readers() {
+    const auto deadline = Clock::now() + options.wait_for_readers;
+    for (;;) {
+      bool all = true;
+      for (const auto& [id, w] : writers) all = all && w->matched() > 0;
+      if (all) {
+        // Publication-matched means this side knows the reader; the reader
+        // may not know this writer yet and would drop a volatile sample.
+        // Discovery on loopback completes both ways within ~20 ms.
+        std::unique_lock lock(mutex);
+        cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return stop_requested; });
+        return;
+      }
+      if (Clock::now() >= deadline) return;
+      std::unique_lock lock(mutex);
+      if (stop_requested) return;
+      cv.wait_for(lock, std::chrono::milliseconds(2));
+    }
+  }
+
+  // Throws StopIteration when stopped or past the window.
+  void publish_pass() {
+    bool first = true;
+    uint64_t base = 0;
+    reader.for_each_message_in_log_time_order([&](const log::MessageView& m) {
+      const auto it = writers.find(m.channel_id);
+      if (it == writers.end() || m.log_time < window_start) return;
+      if (m.log_time > window_end) throw StopIteration{};
+      {
+        std::unique_lock lock(mutex);
+        if (first) {
+          first = false;
+          base = m.log_time;
+          t0 = Clock::now();
+          if (paused) pause_start = t0;
+        }
+        const auto at = [&] {
+          return t0 + std::chrono::nanoseconds(
+                          static_cast<int64_t>(double(m.log_time - base) / options.rate));
+        };
+        for (;;) {
+          if (stop_requested) throw StopIteration{};
+          if (paused) {
+            if (step_requested) {
+              step_requested = false;
+              // This message goes out now; the clock stays held from here.
+              const auto now = Clock::now();
+              t0 = now - (at() - t0);
+              pause_start = now;
+              break;
+            }
+            cv.wait(lock);
+            continue;
+          }
+          const auto target = at();
+          if (Clock::now() >= target) break;
+          cv.wait_until(lock, target);
+        }
+      }
+      it->second->write(m.data, static_cast<int64_t>(m.publish_time));
+      std::lock_guard lock(mutex);
+      ++progress.published;
+      progress.position_s = double(m.log_time - window_start) * 1e-9;
+    });
+  }
+};
+
+Replayer::Replayer(ReplayOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+Replayer::~Replayer() = default;
+
+uint64_t Replayer::run() {
+  Impl& d = *impl_;
+  d.wait_for_readers();
+  uint64_t total = 0;
+  for (uint32_t pass = 1;; ++pass) {
+    {
+      std::lock_guard lock(d.mutex);
+      d.progress.pass = pass;
+      d.progress.published = 0;
+      d.progress.position_s = 0;
+    }
+    try {
+      d.publish_pass();
+    } catch (const StopIteration&) {
+    }
+    std::lock_guard lock(d.mutex);
+    total += d.progress.published;
+    if (d.stop_requested || !d.options.loop || d.progress.published == 0) break;
+  }
+  for (const auto& [id, w] : d.writers) (void)w->wait_for_acks(d.options.drain);
+  std::lock_guard lock(d.mutex);
+  d.progress.finished = true;
+  return total;
+}
+
+void Replayer::pause() {
+  std::lock_guard lock(impl_->mutex);
+  if (impl_->paused) return;
+  impl_->paused = true;
+  impl_->progress.paused = true;
+  impl_->pause_start = Clock::now();
+  impl_->cv.notify_all();
+}
+
+void Replayer::resume() {
+  std::lock_guard lock(impl_->mutex);
+  if (!impl_->paused) return;
+  impl_->paused = false;
+  impl_->progress.paused = false;
+  impl_->t0 += Clock::now() - impl_->pause_start;  // the held time does not count
+  impl_->cv.notify_all();
+}
+
+void Replayer::toggle_pause() {
+  if (progress().paused) {
+    resume();
+  } else {
+    pause();
+  }
+}
+
+void Replayer::step() {
+  std::lock_guard lock(impl_->mutex);
+  if (!impl_->paused) return;
+  impl_->step_requested = true;
+  impl_->cv.notify_all();
+}
+
+void Replayer::stop() {
+  std::lock_guard lock(impl_->mutex);
+  impl_->stop_requested = true;
+  impl_->cv.notify_all();
+}
+
+ReplayProgress Replayer::progress() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->progress;
+}
+
+const std::vector<ChannelSummary>& Replayer::channels() const {
+  return impl_->summaries;
+}
+const std::vector<std::string>& Replayer::skipped() const {
+  return impl_->skipped;
+}
+
+}  // namespace armstack::replay

@@ -1,0 +1,274 @@
+// armstack replay: a log made from real samples of several topics, replayed
+// by the CLI into a fresh domain and received with the compiled types.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "armstack/testing/process.hpp"
+#include "armstack/testing/test_domain.hpp"
+#include "replay_fixture.hpp"
+
+namespace armstack {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::Receivers;
+using testing::RecordedLog;
+
+std::string output_dir() {
+  const std::string dir = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/replay/" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * double(v.size())) - 1));
+  return v[i];
+}
+
+class Replay : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = output_dir();
+    file_ = dir_ + "/log.mcap";
+    log_ = testing::make_log(source_.id(), kTicks, file_);
+  }
+
+  testing::CommandResult replay(std::vector<std::string> extra, uint32_t domain) {
+    std::vector<std::string> argv{testing::bin("armstack"), "replay", file_, "--domain",
+                                  std::to_string(domain),   "--wait", "5"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return testing::run_command(argv, {}, 60s);
+  }
+
+  static constexpr int kTicks = 300;  // 0.8 s of recorded time
+  testing::TestDomain source_;
+  std::string dir_, file_;
+  RecordedLog log_;
+};
+
+// Per topic: the received raw bytes equal the recorded ones in the same
+// order, with the recorded publish_time as source timestamp.
+void expect_identical(const RecordedLog& log, const Receivers& rx, const std::string& topic,
+                      const std::string& suffix) {
+  const auto sent = log.of(topic);
+  const auto got = rx.of(suffix);
+  ASSERT_EQ(got.size(), sent.size()) << topic;
+  for (size_t i = 0; i < sent.size(); ++i) {
+    ASSERT_EQ(got[i].bytes, sent[i].bytes) << topic << " sample " << i;
+    ASSERT_EQ(got[i].source_time, static_cast<int64_t>(sent[i].publish_time))
+        << topic << " sample " << i;
+  }
+}
+
+TEST_F(Replay, ByteIdenticalInOrderWithSourceTimestampsAndRecordedTiming) {
+  testing::TestDomain target;
+  Receivers rx(target.id());
+  // Watches the replayer's writers: QoS from the channel metadata, and no
+  // type information (the raw sertype has none; matching is by type name).
+  dds::Entity pubs(
+      dds::check(dds_create_reader(rx.participant().handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION,
+                                   nullptr, nullptr),
+                 "DCPSPublication reader"));
+  const auto result = replay({}, target.id());
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  ASSERT_TRUE(rx.wait_for(log_.messages.size(), 10s))
+      << rx.total() << " of " << log_.messages.size() << "\n"
+      << result.err;
+  expect_identical(log_, rx, testing::kJointState, "joint_state");
+  expect_identical(log_, rx, testing::kGoalStatus, "goal_status");
+  expect_identical(log_, rx, testing::kTrajectory, "joint_trajectory");
+
+  // Timing: inter-arrival times per topic against the recorded ones.
+  std::vector<double> errors_ms;
+  for (auto [topic, suffix] : {std::pair{testing::kJointState, "joint_state"},
+                               {testing::kGoalStatus, "goal_status"},
+                               {testing::kTrajectory, "joint_trajectory"}}) {
+    const auto sent = log_.of(topic);
+    const auto got = rx.of(suffix);
+    for (size_t i = 1; i < got.size(); ++i) {
+      const double recorded = double(sent[i].log_time - sent[i - 1].log_time);
+      const double actual = double(got[i].arrival_ns - got[i - 1].arrival_ns);
+      errors_ms.push_back(std::abs(actual - recorded) * 1e-6);
+    }
+  }
+  const double p50 = percentile(errors_ms, 0.5), p99 = percentile(errors_ms, 0.99);
+  const double max = percentile(errors_ms, 1.0);
+  RecordProperty("timing_error_p50_ms", std::to_string(p50));
+  RecordProperty("timing_error_p99_ms", std::to_string(p99));
+  RecordProperty("timing_error_max_ms", std::to_string(max));
+  std::printf(
+      "replay timing error vs recorded inter-arrival (%zu intervals): p50 %.3f ms, "
+      "p99 %.3f ms, max %.3f ms\n",
+      errors_ms.size(), p50, p99, max);
+  EXPECT_LT(p99, 2.0);
+
+  bool saw_state = false, saw_status = false;
+  void* samples[64] = {};
+  dds_sample_info_t infos[64];
+  const dds_return_t n = dds_read(pubs.handle(), samples, infos, 64, 64);
+  for (dds_return_t i = 0; i < n; ++i) {
+    if (!infos[i].valid_data) continue;
+    const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+    const std::string topic = ep->topic_name;
+    const dds_typeinfo_t* ti = nullptr;
+    (void)dds_builtintopic_get_endpoint_type_info(const_cast<dds_builtintopic_endpoint_t*>(ep),
+                                                  &ti);
+    dds_durability_kind_t dur{};
+    dds_history_kind_t hk{};
+    int32_t depth = 0;
+    dds_duration_t deadline = 0;
+    ASSERT_TRUE(dds_qget_durability(ep->qos, &dur));
+    ASSERT_TRUE(dds_qget_history(ep->qos, &hk, &depth));
+    if (topic == testing::kJointState) {
+      saw_state = true;
+      EXPECT_EQ(std::string(ep->type_name), "armstack::JointState");
+      EXPECT_EQ(ti, nullptr) << "the raw sertype sends no type information";
+      EXPECT_EQ(dur, DDS_DURABILITY_VOLATILE);
+      EXPECT_EQ(depth, dds::profile("state").history_depth);
+      ASSERT_TRUE(dds_qget_deadline(ep->qos, &deadline));
+      EXPECT_EQ(deadline, dds::profile("state").deadline->count());
+    } else if (topic == testing::kGoalStatus) {
+      saw_status = true;
+      EXPECT_EQ(dur, DDS_DURABILITY_TRANSIENT_LOCAL);
+      EXPECT_EQ(depth, dds::profile("status").history_depth);
+    }
+  }
+  if (n > 0) (void)dds_return_loan(pubs.handle(), samples, n);
+  EXPECT_TRUE(saw_state && saw_status) << "replay writers not seen in DCPSPublication";
+}
+
+// The recorded duration between the first and the last arrival, halved.
+TEST_F(Replay, RateTwoHalvesTheDuration) {
+  const double recorded =
+      double(log_.messages.back().log_time - log_.messages.front().log_time) * 1e-9;
+  double at_rate[2] = {0, 0};
+  int i = 0;
+  for (const char* rate : {"1", "2"}) {
+    testing::TestDomain target;
+    Receivers rx(target.id());
+    const auto result = replay({"--rate", rate, "--topics", "joint_state"}, target.id());
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    ASSERT_TRUE(rx.wait_for(log_.of(testing::kJointState).size(), 10s));
+    const auto got = rx.of("joint_state");
+    at_rate[i++] = double(got.back().arrival_ns - got.front().arrival_ns) * 1e-9;
+  }
+  std::printf("recorded %.3f s, replayed %.3f s at rate 1, %.3f s at rate 2\n", recorded,
+              at_rate[0], at_rate[1]);
+  RecordProperty("duration_rate1_s", std::to_string(at_rate[0]));
+  RecordProperty("duration_rate2_s", std::to_string(at_rate[1]));
+  EXPECT_NEAR(at_rate[0], recorded, 0.02);
+  EXPECT_NEAR(at_rate[1], recorded / 2, 0.02);
+}
+
+TEST_F(Replay, TopicFiltersTimeWindowAndRemap) {
+  {  // --topics and --exclude: only the joint states
+    testing::TestDomain target;
+    Receivers rx(target.id());
+    const auto result =
+        replay({"--topics", "^arm3r/joint_", "--exclude", "trajectory$"}, target.id());
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    ASSERT_TRUE(rx.wait_for(log_.of(testing::kJointState).size(), 10s));
+    expect_identical(log_, rx, testing::kJointState, "joint_state");
+    EXPECT_TRUE(rx.of("goal_status").empty());
+    EXPECT_TRUE(rx.of("joint_trajectory").empty());
+  }
+  {  // --start/--end: the messages of that window of the file, nothing else
+    testing::TestDomain target;
+    Receivers rx(target.id());
+    const auto result = replay({"--start", "0.2", "--end", "0.5"}, target.id());
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    const uint64_t first = log_.messages.front().log_time;
+    RecordedLog window;
+    for (const auto& m : log_.messages) {
+      if (m.log_time >= first + 200'000'000 && m.log_time <= first + 500'000'000) {
+        window.messages.push_back(m);
+      }
+    }
+    ASSERT_GT(window.messages.size(), 100u);
+    ASSERT_TRUE(rx.wait_for(window.messages.size(), 10s));
+    EXPECT_EQ(rx.total(), window.messages.size());
+    expect_identical(window, rx, testing::kJointState, "joint_state");
+    expect_identical(window, rx, testing::kGoalStatus, "goal_status");
+    expect_identical(window, rx, testing::kTrajectory, "joint_trajectory");
+  }
+  {  // --remap: the same samples under another prefix, none under the old one
+    testing::TestDomain target;
+    Receivers rx(target.id(), "arm3r_replay/");
+    Receivers old(target.id(), "arm3r/");
+    const auto result = replay({"--remap", "arm3r/:arm3r_replay/"}, target.id());
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    ASSERT_TRUE(rx.wait_for(log_.messages.size(), 10s)) << result.err;
+    expect_identical(log_, rx, testing::kJointState, "joint_state");
+    expect_identical(log_, rx, testing::kTrajectory, "joint_trajectory");
+    EXPECT_EQ(old.total(), 0u);
+  }
+}
+
+// topic list/echo/hz against a publisher in another process (50 Hz
+// JointTrajectory with type information).
+TEST(TopicCommands, ListEchoHzOfALivePublisher) {
+  testing::TestDomain domain;
+  const std::string dir = output_dir();
+  const std::string topic = "arm3r/joint_trajectory";
+  testing::Process publisher(
+      {testing::bin("dyntype_publisher"), std::to_string(domain.id()), topic, "30"}, {},
+      dir + "/publisher.log");
+  const std::string d = std::to_string(domain.id());
+
+  const auto list = testing::run_command(
+      {testing::bin("armstack"), "topic", "list", "--domain", d, "--json", "--wait", "1.5"}, {},
+      30s);
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  const auto topics = nlohmann::json::parse(list.out);
+  bool found = false;
+  for (const auto& t : topics) {
+    if (t["topic"] == topic) {
+      found = true;
+      EXPECT_EQ(t["type"], "armstack::JointTrajectory");
+      EXPECT_EQ(t["writers"], 1);
+    }
+  }
+  EXPECT_TRUE(found) << list.out;
+
+  const auto echo = testing::run_command(
+      {testing::bin("armstack"), "topic", "echo", topic, "--domain", d, "--json", "--count", "3"},
+      {}, 30s);
+  ASSERT_EQ(echo.exit_code, 0) << echo.err;
+  std::istringstream lines(echo.out);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["goal_id"], 99);
+    EXPECT_EQ(j["positions"].dump(), "[0.5,-0.5,1.5,-1.5]");
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+
+  const auto hz = testing::run_command({testing::bin("armstack"), "topic", "hz", topic, "--domain",
+                                        d, "--json", "--duration", "2", "--window", "2"},
+                                       {}, 30s);
+  ASSERT_EQ(hz.exit_code, 0) << hz.err;
+  std::istringstream hz_lines(hz.out);
+  std::string last;
+  while (std::getline(hz_lines, line)) last = line;
+  const auto stats = nlohmann::json::parse(last);
+  std::printf("topic hz: %s\n", last.c_str());
+  // The publisher sleeps 20 ms between writes: a little under 50 Hz.
+  EXPECT_GT(stats["rate_hz"].get<double>(), 35.0);
+  EXPECT_LT(stats["rate_hz"].get<double>(), 52.0);
+  EXPECT_GT(stats["min_s"].get<double>(), 0.0);
+  EXPECT_GE(stats["max_s"].get<double>(), stats["min_s"].get<double>());
+  publisher.stop();
+}
+
+}  // namespace
+}  // namespace armstack
