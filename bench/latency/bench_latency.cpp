@@ -84,6 +84,8 @@ constexpr const char* kPingTopic = "bench/ping";
 constexpr const char* kPongTopic = "bench/pong";
 constexpr int kStackHops = 3;  // planner, ik, controller
 constexpr int kFloorWarmup = 1000;
+constexpr int kSpacedRoundTrips = 200;
+constexpr std::chrono::milliseconds kSpacedFloorPause{50};
 constexpr int kWarmupGoals = 3;  // the first one moves from the start pose: not a small move
 constexpr auto kGoalTimeout = 5s;
 constexpr auto kWarmupGoalTimeout = 15s;
@@ -446,6 +448,7 @@ struct PingPong {
   uint64_t expected = 0;  // id of the ping in flight
   int received = 0;
   int kicks = 0;
+  bool spaced = false;  // the main thread sends each ping after a pause, not the pong listener
   Clock::time_point last_progress;
   std::vector<double> rtt_us;
 
@@ -468,7 +471,7 @@ void on_pong(dds_entity_t, void* arg) {
       if (s.goal_id != pp->expected || pp->done()) return;  // a late answer to a re-sent ping
       if (++pp->received > pp->warmup) pp->rtt_us.push_back(us(now - s.stamp.source_time_ns));
       pp->last_progress = Clock::now();
-      if (pp->done()) {
+      if (pp->done() || pp->spaced) {
         pp->cv.notify_all();
       } else {
         pp->send_locked();
@@ -485,15 +488,18 @@ struct Floor {
   int resent = 0;
 };
 
+// Back to back (spacing 0) the receiving threads and CPUs stay hot; with a
+// pause between pings, as between goals, each ping wakes an idle receiver.
 Floor measure_floor(const dds::Participant& participant, const Paths& paths, int round_trips,
-                    const Abort& abort) {
+                    const Abort& abort, std::chrono::milliseconds spacing = 0ms) {
   const uint32_t domain = participant.domain_id();
   dds::Writer<armstack_CancelRequest> ping(participant, kPingTopic, dds::profile("request"));
   dds::Reader<armstack_CancelRequest> pong(participant, kPongTopic, dds::profile("request"));
   PingPong pp;
   pp.pong = &pong;
   pp.ping = ping.handle();
-  pp.warmup = kFloorWarmup;
+  pp.spaced = spacing > 0ms;
+  pp.warmup = pp.spaced ? 10 : kFloorWarmup;
   pp.total = round_trips;
   pp.rtt_us.reserve(static_cast<size_t>(round_trips));
   DataListener listener(pong.handle(), &pp, on_pong);
@@ -511,9 +517,19 @@ Floor measure_floor(const dds::Participant& participant, const Paths& paths, int
     pp.last_progress = Clock::now();
     pp.send_locked();
     const auto deadline = Clock::now() + 120s;
+    int answered = 0;
     while (!pp.done()) {
       pp.cv.wait_for(lock, 100ms);
       if (pp.done()) break;
+      if (pp.spaced && pp.received > answered) {
+        answered = pp.received;
+        lock.unlock();
+        std::this_thread::sleep_for(spacing);
+        lock.lock();
+        pp.last_progress = Clock::now();
+        pp.send_locked();
+        continue;
+      }
       if (abort.requested() || Clock::now() > deadline) {
         throw std::runtime_error("floor ping-pong did not finish (" + std::to_string(pp.received) +
                                  " round trips)");
@@ -934,6 +950,15 @@ void print_table(const Json& out) {
   }
   std::printf("\nratio_to_floor (per_service e2e p50 / (%d x one-way floor)): %s (goal: <= 2)\n",
               kStackHops, cell(out["ratio_to_floor"], 2).c_str());
+  if (out.contains("spaced_floor")) {
+    std::printf(
+        "spaced floor (a ping every %s ms, as goals are spaced): one-way %s us; "
+        "per_service e2e p50 / (%d x it) = %s\n",
+        cell(out["spaced_floor"]["pause_ms"], 0).c_str(),
+        cell(out["spaced_floor"]["one_way_us"], 2).c_str(), kStackHops,
+        out.contains("ratio_to_spaced_floor") ? cell(out["ratio_to_spaced_floor"], 2).c_str()
+                                              : "-");
+  }
   if (out["deployments"].contains("all_in_one")) {
     std::printf("all_in_one e2e p50: %s us (goal: < 50 us)\n",
                 cell(out["deployments"]["all_in_one"]["e2e_p50_us"]).c_str());
@@ -990,6 +1015,16 @@ int run(const Options& o) {
                 {"round_trips", f.round_trips},
                 {"pings_resent", f.resent}};
   };
+  // The stack's goals are spaced (each waits for the previous one to end), so
+  // its hops wake idle receivers; this floor pays the same wake-up. Reported
+  // beside the back-to-back floor, which the ratio uses.
+  const Floor spaced_floor =
+      measure_floor(participant, paths, kSpacedRoundTrips, abort, kSpacedFloorPause);
+  if (!o.json) {
+    std::cerr << "spaced floor (" << kSpacedFloorPause.count() << " ms pauses): RTT p50 "
+              << spaced_floor.rtt_p50_us << " us over " << spaced_floor.round_trips
+              << " round trips\n";
+  }
   Json deployments = Json::object();
   Json floor_measurements = Json::array();
   std::optional<Floor> main_floor;
@@ -1018,6 +1053,12 @@ int run(const Options& o) {
       "default loopback config; one-way = RTT p50 / 2; measured right before each "
       "deployment, the top-level one before per_service";
   out["floor_measurements"] = floor_measurements;
+  out["spaced_floor"] = floor_json(spaced_floor);
+  out["spaced_floor"]["pause_ms"] = kSpacedFloorPause.count();
+  if (deployments.contains("per_service") && deployments["per_service"]["e2e_p50_us"].is_number()) {
+    out["ratio_to_spaced_floor"] = number(deployments["per_service"]["e2e_p50_us"].get<double>() /
+                                          (kStackHops * spaced_floor.one_way_us));
+  }
   out["goals"] = o.goals;
   out["domain"] = domain;
   out["deployments"] = deployments;

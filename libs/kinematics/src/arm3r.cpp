@@ -43,32 +43,6 @@ TargetFrame make_frame(const Arm3RGeometry& g, const Arm3RIkRequest& req, double
   return f;
 }
 
-// Limits check with 2 pi representatives; returns the first violated joint.
-std::optional<Error> apply_limits(Eigen::Vector3d& q, const JointLimits3& limits,
-                                  const Eigen::Vector3d& reference) {
-  for (int i = 0; i < 3; ++i) {
-    double a = q[i];
-    if (!fit_angle_into_limits(a, limits.lower[i], limits.upper[i], reference[i])) {
-      // Report the violation of the representative nearest the interval.
-      const double w = wrap_angle(q[i]);
-      const double below = limits.lower[i] - w;
-      const double above = w - limits.upper[i];
-      std::string msg = std::string("joint ") + std::to_string(i) + " (" + kJointNames[i] +
-                        ") = " + num(w) + " rad is ";
-      if (above > 0.0 && (below <= 0.0 || above <= below)) {
-        msg += num(above) + " rad above the upper limit " + num(limits.upper[i]) + " rad";
-      } else {
-        msg += num(below) + " rad below the lower limit " + num(limits.lower[i]) + " rad";
-      }
-      Error e = detail::make_error(ErrorCode::out_of_limits, std::move(msg));
-      e.joint = i;
-      return e;
-    }
-    q[i] = a;
-  }
-  return std::nullopt;
-}
-
 // One branch, inputs already validated. Limits are not applied here.
 Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkRequest& req,
                                      const TargetFrame& f, Arm3RBranch branch) {
@@ -270,7 +244,7 @@ Expected<Arm3RIkResult> solve_all_impl(const Arm3RGeometry& g, const Arm3RIkRequ
       continue;
     }
     if (limits) {
-      if (auto e = apply_limits(s->q, *limits, s->q)) {
+      if (auto e = detail::apply_limits(s->q, *limits, s->q, kJointNames)) {
         s->within_limits = false;
         if (drop) {
           if (!best || better_error(*e, *best)) best = std::move(*e);
@@ -382,7 +356,7 @@ Expected<Arm3RSolution> arm3r_solve(const Arm3RGeometry& g, const Arm3RIkRequest
   const TargetFrame f = make_frame(g, req, req.seed_yaw);
   auto s = solve_branch(g, req, f, branch);
   if (s && limits) {
-    if (auto e = apply_limits(s->q, *limits, s->q)) return std::move(*e);
+    if (auto e = detail::apply_limits(s->q, *limits, s->q, kJointNames)) return std::move(*e);
   }
   return s;
 }
@@ -399,25 +373,20 @@ Expected<Arm3RIkResult> arm3r_solve_all(const Arm3RGeometry& g, const Arm3RIkReq
   return solve_all_impl(g, req, limits, options.drop_out_of_limits, req.seed_yaw);
 }
 
-Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RIkRequest& req,
-                                            const Eigen::Vector3d& current,
-                                            const JointLimits3* limits) {
-  if (auto e = validate_all(g, req, limits)) return std::move(*e);
-  if (!current.allFinite()) {
-    return detail::make_error(
-        ErrorCode::invalid_input,
-        "current configuration " + detail::describe_vector(current) + " is not finite");
-  }
-  auto all = solve_all_impl(g, req, nullptr, false, current[0]);
-  if (!all) return all.error();
+namespace {
+// The solution nearest `current` among `all`, moved to the 2 pi
+// representatives nearest it (within `limits` when given); else the first
+// limit violation seen (joint, angle), for a message built only then.
+std::optional<Arm3RSolution> nearest_of(std::vector<Arm3RSolution>& all,
+                                        const Eigen::Vector3d& current, const JointLimits3* limits,
+                                        std::optional<std::pair<int, double>>& first_violation) {
   double best_dist = std::numeric_limits<double>::infinity();
   std::optional<Arm3RSolution> best;
-  std::optional<Error> limit_error;
-  for (Arm3RSolution& s : all->solutions) {
+  for (Arm3RSolution& s : all) {
     Eigen::Vector3d q = s.q;
     if (limits) {
-      if (auto e = apply_limits(q, *limits, current)) {
-        if (!limit_error) limit_error = std::move(*e);
+      if (const auto i = detail::fit_into_limits(q, *limits, current)) {
+        if (!first_violation) first_violation = {{*i, q[*i]}};
         continue;
       }
     } else {
@@ -430,9 +399,47 @@ Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RI
       best = s;
     }
   }
+  return best;
+}
+}  // namespace
+
+Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RIkRequest& req,
+                                            const Eigen::Vector3d& current,
+                                            const JointLimits3* limits) {
+  if (auto e = validate_all(g, req, limits)) return std::move(*e);
+  if (!current.allFinite()) {
+    return detail::make_error(
+        ErrorCode::invalid_input,
+        "current configuration " + detail::describe_vector(current) + " is not finite");
+  }
+  std::optional<std::pair<int, double>> first_violation;  // joint, angle
+  if (req.velocity) {
+    // Positions of every branch, rates of the nearest only: the rates cost as
+    // much as the positions, and a path needs one branch per point. If the
+    // nearest branch has no rates, the full search below says why.
+    Arm3RIkRequest positions_only = req;
+    positions_only.velocity.reset();
+    positions_only.acceleration.reset();
+    auto all = solve_all_impl(g, positions_only, nullptr, false, current[0]);
+    if (all) {
+      if (auto best = nearest_of(all->solutions, current, limits, first_violation)) {
+        auto s = solve_branch(g, req, make_frame(g, req, current[0]), best->branch);
+        if (s) {
+          s->q = best->q;
+          return s;
+        }
+      }
+    }
+    first_violation.reset();
+  }
+  auto all = solve_all_impl(g, req, nullptr, false, current[0]);
+  if (!all) return all.error();
+  auto best = nearest_of(all->solutions, current, limits, first_violation);
   if (!best) {
-    limit_error->message = "no IK branch within the joint limits: " + limit_error->message;
-    return std::move(*limit_error);
+    Error e = detail::limit_violation(first_violation->first, first_violation->second, *limits,
+                                      kJointNames);
+    e.message = "no IK branch within the joint limits: " + e.message;
+    return e;
   }
   return std::move(*best);
 }

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "armstack/kinematics/angles.hpp"
 #include "armstack/kinematics/expected.hpp"
 
 namespace armstack::kinematics::detail {
@@ -58,6 +59,49 @@ std::optional<Error> check_limits(const Limits* limits, const char* const (&name
       e.joint = i;
       return e;
     }
+  }
+  return std::nullopt;
+}
+
+// Moves each angle of `q` to its 2 pi representative inside the limits
+// nearest `reference`; returns the first joint that has none (from there on
+// `q` is unchanged). Builds no message: the nearest-branch search tries
+// branches that are expected to fail, at every path point.
+template <class Vector, class Limits>
+std::optional<int> fit_into_limits(Vector& q, const Limits& limits, const Vector& reference) {
+  for (int i = 0; i < static_cast<int>(q.size()); ++i) {
+    double a = q[i];
+    if (!fit_angle_into_limits(a, limits.lower[i], limits.upper[i], reference[i])) return i;
+    q[i] = a;
+  }
+  return std::nullopt;
+}
+
+// The error for joint `i` at `angle` having no representative inside its
+// limits: how far the nearest representative is outside, and which side.
+template <class Limits, size_t N>
+Error limit_violation(int i, double angle, const Limits& limits, const char* const (&names)[N]) {
+  const double w = wrap_angle(angle);
+  const double below = limits.lower[i] - w;
+  const double above = w - limits.upper[i];
+  std::string msg =
+      std::string("joint ") + std::to_string(i) + " (" + names[i] + ") = " + num(w) + " rad is ";
+  if (above > 0.0 && (below <= 0.0 || above <= below)) {
+    msg += num(above) + " rad above the upper limit " + num(limits.upper[i]) + " rad";
+  } else {
+    msg += num(below) + " rad below the lower limit " + num(limits.lower[i]) + " rad";
+  }
+  Error e = make_error(ErrorCode::out_of_limits, std::move(msg));
+  e.joint = i;
+  return e;
+}
+
+// Both of the above: the error of the first joint outside its limits.
+template <class Vector, class Limits, size_t N>
+std::optional<Error> apply_limits(Vector& q, const Limits& limits, const Vector& reference,
+                                  const char* const (&names)[N]) {
+  if (const auto i = fit_into_limits(q, limits, reference)) {
+    return limit_violation(*i, q[*i], limits, names);
   }
   return std::nullopt;
 }

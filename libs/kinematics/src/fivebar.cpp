@@ -35,29 +35,6 @@ Leg leg(const FiveBarGeometry& g, int i) {
   return i == 0 ? Leg{{g.l0, 0.0}, g.l1, g.l2} : Leg{{-g.l0, 0.0}, g.l4, g.l3};
 }
 
-std::optional<Error> apply_limits(Eigen::Vector2d& q, const JointLimits2& limits) {
-  for (int i = 0; i < 2; ++i) {
-    double a = q[i];
-    if (!fit_angle_into_limits(a, limits.lower[i], limits.upper[i], q[i])) {
-      const double w = wrap_angle(q[i]);
-      const double below = limits.lower[i] - w;
-      const double above = w - limits.upper[i];
-      std::string msg = std::string("joint ") + std::to_string(i) + " (" + kJointNames[i] +
-                        ") = " + num(w) + " rad is ";
-      if (above > 0.0 && (below <= 0.0 || above <= below)) {
-        msg += num(above) + " rad above the upper limit " + num(limits.upper[i]) + " rad";
-      } else {
-        msg += num(below) + " rad below the lower limit " + num(limits.lower[i]) + " rad";
-      }
-      Error e = detail::make_error(ErrorCode::out_of_limits, std::move(msg));
-      e.joint = i;
-      return e;
-    }
-    q[i] = a;
-  }
-  return std::nullopt;
-}
-
 // Inputs validated; limits not applied.
 Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRequest& req,
                                      FiveBarMode mode) {
@@ -193,7 +170,7 @@ Expected<FiveBarSolution> fivebar_solve(const FiveBarGeometry& g, const FiveBarI
   }
   auto s = solve_mode(g, req, mode);
   if (s && limits) {
-    if (auto e = apply_limits(s->q, *limits)) return std::move(*e);
+    if (auto e = detail::apply_limits(s->q, *limits, s->q, kJointNames)) return std::move(*e);
   }
   return s;
 }
@@ -223,7 +200,7 @@ Expected<std::vector<FiveBarSolution>> fivebar_solve_all(const FiveBarGeometry& 
       continue;
     }
     if (limits) {
-      if (auto e = apply_limits(s->q, *limits)) {
+      if (auto e = detail::apply_limits(s->q, *limits, s->q, kJointNames)) {
         s->within_limits = false;
         if (options.drop_out_of_limits) {
           if (!best || error_rank(*e) < error_rank(*best)) best = std::move(*e);

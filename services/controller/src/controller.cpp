@@ -2,8 +2,10 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "armstack/dds/listener.hpp"
 #include "armstack/runtime/fixed_rate_loop.hpp"
 #include "armstack/runtime/topics.hpp"
 
@@ -128,8 +130,8 @@ void Controller::take_trajectories(Clock::time_point now) {
   });
 }
 
-void Controller::start_pending(Clock::time_point now) {
-  if (!pending_ || now < pending_->start) return;
+bool Controller::start_pending(Clock::time_point now) {
+  if (!pending_ || now < pending_->start) return false;
   if (goal_) {
     finish(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
            fmt::format("replaced by goal {}", pending_->id));
@@ -138,6 +140,10 @@ void Controller::start_pending(Clock::time_point now) {
   pending_.reset();
   goal_->start_wall_ns =
       dds_time() - std::chrono::duration_cast<std::chrono::nanoseconds>(now - goal_->start).count();
+  return true;
+}
+
+void Controller::announce_start() {
   status_.publish(goal_->id, armstack_GOAL_EXECUTING, armstack_REASON_NONE,
                   fmt::format("tracking {:.3f} s", goal_->trajectory.duration()), 0.0,
                   goal_->start_wall_ns);
@@ -180,7 +186,23 @@ void Controller::check_goal(Clock::time_point now) {
   }
 }
 
-void Controller::step(Clock::time_point now, int64_t tick_ns, double dt) {
+void Controller::on_trajectories() {
+  const std::lock_guard lock(mutex_);
+  const auto now = Clock::now();
+  take_trajectories(now);
+  // Only when the loop is tracking already; otherwise the next tick decides.
+  if (!holding_started_ || !pending_ || now < pending_->start) return;
+  joint_states_.update();
+  if (!joint_states_.fresh(200ms, joints_)) return;
+  start_pending(now);
+  step(now, dds_time());
+  announce_start();  // after the first command: the status is not on the critical path
+}
+
+void Controller::step(Clock::time_point now, int64_t tick_ns) {
+  // Measured, not nominal: a step on a trajectory's arrival falls between ticks.
+  const double dt = last_step_ ? std::clamp(seconds(now - *last_step_), 1e-6, 0.1) : period_s_;
+  last_step_ = now;
   const auto dof = static_cast<Eigen::Index>(robot_.joint_count());
   if (goal_) {
     goal_->trajectory.evaluate(seconds(now - goal_->start), reference_);
@@ -209,10 +231,14 @@ void Controller::step(Clock::time_point now, int64_t tick_ns, double dt) {
 
 void Controller::run(const runtime::StopSource& stop) {
   runtime::FixedRateLoop loop(robot_.proto.control_rate_hz());
-  const double dt = loop.period_s();
+  period_s_ = loop.period_s();
+  const dds::DataAvailableListener intake(
+      trajectories_.handle(), [this] { on_trajectories(); },
+      [this](const std::string& e) { log_->error("trajectory intake: {}", e); });
   uint64_t ticks = 0;
   while (!stop.stop_requested()) {
     loop.wait_next();
+    const std::lock_guard lock(mutex_);
     const auto now = Clock::now();
     const int64_t tick_ns = dds_time();
     joint_states_.update();
@@ -231,6 +257,7 @@ void Controller::run(const runtime::StopSource& stop) {
         pending_.reset();
       }
       holding_started_ = false;
+      last_step_.reset();
       continue;
     }
     if (!holding_started_) {  // first feedback: hold where the arm is, bumplessly
@@ -240,12 +267,13 @@ void Controller::run(const runtime::StopSource& stop) {
       }
       holding_started_ = true;
     }
-    take_trajectories(now);
-    start_pending(now);
-    step(now, tick_ns, dt);
+    take_trajectories(now);  // in case the listener left one for the tick
+    const bool started = start_pending(now);
+    step(now, tick_ns);
+    if (started) announce_start();
     if (goal_) check_goal(now);
   }
-  log_->info("loop statistics: {}", runtime::format(loop.statistics(), dt * 1e6));
+  log_->info("loop statistics: {}", runtime::format(loop.statistics(), period_s_ * 1e6));
 }
 
 }  // namespace armstack::services

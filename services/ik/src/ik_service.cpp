@@ -2,6 +2,7 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include "armstack/dds/listener.hpp"
 #include "armstack/runtime/topics.hpp"
 
 namespace armstack::services {
@@ -44,14 +45,22 @@ void IkService::update_health() {
 }
 
 void IkService::run(const runtime::StopSource& stop) {
+  // Trajectories are converted on arrival (they are on the goal's critical
+  // path); one-shot requests and health are served from this thread.
+  const dds::DataAvailableListener intake(
+      cartesian_.handle(),
+      [this] {
+        const std::lock_guard lock(mutex_);
+        cartesian_.take_each(
+            [&](const armstack_CartesianTrajectory& t, const dds_sample_info_t&) { convert(t); });
+      },
+      [this](const std::string& e) { log_->error("trajectory intake: {}", e); });
   dds::WaitSet waitset(participant_);
-  waitset.attach(cartesian_.condition(), 1);
   waitset.attach(requests_.condition(), 2);
   while (!stop.stop_requested()) {
     waitset.wait(50ms);
+    const std::lock_guard lock(mutex_);
     update_health();
-    cartesian_.take_each(
-        [&](const armstack_CartesianTrajectory& t, const dds_sample_info_t&) { convert(t); });
     requests_.take_each([&](const armstack_IkRequest& r, const dds_sample_info_t&) { answer(r); });
   }
 }
@@ -76,11 +85,13 @@ void IkService::convert(const armstack_CartesianTrajectory& trajectory) {
   std::vector<double> times(n), positions(n * dof), velocities(n * dof), accelerations(n * dof);
   // The planner's seed makes this the same branch it validated; without
   // one, start from where the arm is.
-  joint_states_.update();
-  Eigen::VectorXd q = joint_states_.positions();
+  Eigen::VectorXd q;
   if (trajectory.start_joints._length == dof) {
     q = Eigen::Map<const Eigen::VectorXd>(trajectory.start_joints._buffer,
                                           static_cast<Eigen::Index>(dof));
+  } else {
+    joint_states_.update();
+    q = joint_states_.positions();
   }
   for (uint32_t i = 0; i < n; ++i) {
     const armstack_CartesianPoint& p = trajectory.points._buffer[i];

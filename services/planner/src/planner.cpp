@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "armstack/dds/listener.hpp"
 #include "armstack/runtime/topics.hpp"
 
 namespace armstack::services {
@@ -110,14 +111,25 @@ void Planner::update_health() {
 }
 
 void Planner::run(const runtime::StopSource& stop) {
+  // Goals are planned on arrival (the goal's critical path); everything else
+  // is served from this thread.
+  const dds::DataAvailableListener intake(
+      goals_.handle(),
+      [this] {
+        const std::lock_guard lock(mutex_);
+        goals_.take_each([&](const armstack_GoalPose& g, const dds_sample_info_t&) {
+          guarded(g.goal_id, "goal", [&] { on_goal(g); });
+        });
+      },
+      [this](const std::string& e) { log_->error("goal intake: {}", e); });
   dds::WaitSet waitset(participant_);
-  waitset.attach(goals_.condition(), 1);
   waitset.attach(cancels_.condition(), 2);
   waitset.attach(programs_.condition(), 3);
   waitset.attach(statuses_.condition(), 4);
   waitset.attach(gripper_states_.condition(), 5);
   while (!stop.stop_requested()) {
     waitset.wait(20ms);
+    const std::lock_guard lock(mutex_);
     update_health();
     statuses_.take_each([&](const armstack_GoalStatus& s, const dds_sample_info_t&) {
       guarded(s.goal_id, "status", [&] { on_status(s); });
@@ -130,9 +142,6 @@ void Planner::run(const runtime::StopSource& stop) {
     });
     programs_.take_each([&](const armstack_Program& p, const dds_sample_info_t&) {
       guarded(p.program_id, "program", [&] { on_program(p); });
-    });
-    goals_.take_each([&](const armstack_GoalPose& g, const dds_sample_info_t&) {
-      guarded(g.goal_id, "goal", [&] { on_goal(g); });
     });
     check_program_timers();
   }
@@ -165,7 +174,8 @@ planning::StartState Planner::start_state(int64_t& start_time_ns) {
 }
 
 std::string Planner::start_motion(const MoveRequest& move) {
-  update_health();
+  // Readiness as of the loop's last check (at most 20 ms old): checking here
+  // would put two DDS takes on every goal's critical path.
   if (!not_ready_.empty()) {
     reject(move.id, armstack_REASON_NOT_READY, not_ready_);
     return not_ready_;
@@ -198,9 +208,11 @@ std::string Planner::start_motion(const MoveRequest& move) {
     reject(move.id, reason_for(plan->error().code), plan->error().message);
     return plan->error().message;
   }
-  log_->info("goal {} accepted: {}", move.id, (*plan)->summary);
-  status_.publish(move.id, armstack_GOAL_ACCEPTED, armstack_REASON_NONE, (*plan)->summary);
+  // The trajectory first: it is on the goal's critical path, the status and
+  // the log line are not (statuses of different stages are not ordered anyway).
   publish(move, **plan, start, start_time_ns);
+  status_.publish(move.id, armstack_GOAL_ACCEPTED, armstack_REASON_NONE, (*plan)->summary);
+  log_->info("goal {} accepted: {}", move.id, (*plan)->summary);
   return {};
 }
 

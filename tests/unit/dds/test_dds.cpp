@@ -1,8 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
+#include "armstack/dds/listener.hpp"
 #include "armstack/dds/topic.hpp"
 #include "armstack/testing/test_domain.hpp"
 
@@ -130,6 +135,74 @@ TEST(DdsPubSub, GuardConditionWakesAWaitSet) {
   t.join();
   ASSERT_EQ(triggered.size(), 1u);
   EXPECT_EQ(triggered[0], 3);
+}
+
+TEST(DdsListener, TakesWhatArrivedBeforeAndAfterItAndReportsExceptions) {
+  testing::TestDomain domain;
+  Participant a(DomainOptions{domain.id(), {}});
+  Participant b(DomainOptions{domain.id(), {}});
+  Writer<armstack_CancelRequest> writer(a, "test/listened", profile("command"));
+  Reader<armstack_CancelRequest> reader(b, "test/listened", profile("command"));
+  ASSERT_TRUE(writer.wait_for_readers(1, 10s));
+  ASSERT_TRUE(reader.wait_for_writers(1, 10s));
+  armstack_CancelRequest early{};
+  early.goal_id = 1;
+  writer.write(early);
+  // Wait until the early sample is in the reader, before the listener exists.
+  WaitSet waitset(b);
+  waitset.attach(reader.condition(), 1);
+  ASSERT_FALSE(waitset.wait(10s).empty());
+
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<uint64_t> seen;
+  std::atomic<int> errors{0};
+  {
+    const DataAvailableListener listener(
+        reader.handle(),
+        [&] {
+          reader.take_each([&](const armstack_CancelRequest& c, const dds_sample_info_t&) {
+            if (c.goal_id == 3) throw std::runtime_error("bad sample");
+            const std::lock_guard lock(mutex);
+            seen.push_back(c.goal_id);
+            cv.notify_all();
+          });
+        },
+        [&](const std::string& what) {
+          EXPECT_EQ(what, "bad sample");
+          const std::lock_guard lock(mutex);
+          ++errors;
+          cv.notify_all();
+        });
+    {
+      const std::lock_guard lock(mutex);
+      EXPECT_EQ(seen, std::vector<uint64_t>{1});  // drained on installation, synchronously
+    }
+    // One at a time: an exception ends the callback's batch.
+    const auto send_and_wait = [&](uint64_t id, const std::function<bool()>& arrived) {
+      armstack_CancelRequest c{};
+      c.goal_id = id;
+      writer.write(c);
+      std::unique_lock lock(mutex);
+      return cv.wait_for(lock, 10s, arrived);
+    };
+    ASSERT_TRUE(send_and_wait(2, [&] { return seen.size() == 2; }));
+    ASSERT_TRUE(send_and_wait(3, [&] { return errors.load() == 1; }));
+    ASSERT_TRUE(send_and_wait(4, [&] { return seen.size() == 3; }));
+    const std::lock_guard lock(mutex);
+    EXPECT_EQ(seen, (std::vector<uint64_t>{1, 2, 4}));
+  }
+  // Removed: later samples stay in the reader.
+  armstack_CancelRequest late{};
+  late.goal_id = 5;
+  writer.write(late);
+  ASSERT_FALSE(waitset.wait(10s).empty());
+  std::vector<uint64_t> left;
+  reader.take_each([&](const armstack_CancelRequest& c, const dds_sample_info_t&) {
+    left.push_back(c.goal_id);
+  });
+  EXPECT_EQ(left, std::vector<uint64_t>{5});
+  EXPECT_EQ(seen.size(), 3u);
 }
 
 TEST(DdsParticipant, BadConfigIsATypedErrorNamingTheConfig) {

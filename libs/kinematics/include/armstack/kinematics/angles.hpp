@@ -9,6 +9,9 @@ namespace armstack::kinematics {
 // Wraps an angle into (-pi, pi].
 inline double wrap_angle(double a) noexcept {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  // Most angles are wrapped already; std::remainder (exact, but slow) would
+  // return them unchanged.
+  if (a > -std::numbers::pi && a <= std::numbers::pi) return a;
   double w = std::remainder(a, kTwoPi);  // [-pi, pi]
   if (w <= -std::numbers::pi) w += kTwoPi;
   return w;

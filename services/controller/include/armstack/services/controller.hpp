@@ -4,6 +4,7 @@
 // (executing / succeeded / aborted / preempted) from here.
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "armstack/control/joint_controller.hpp"
@@ -32,13 +33,21 @@ class Controller final : public runtime::Service {
   };
 
   void update_health();
+  // Trajectory intake, on the listener's thread: a trajectory due now gets its
+  // first command at once instead of at the next tick (up to a period later).
+  void on_trajectories();
   void take_trajectories(std::chrono::steady_clock::time_point now);
-  void start_pending(std::chrono::steady_clock::time_point now);
-  // One control tick at `now`; commands carry the tick's wall time `tick_ns`.
-  void step(std::chrono::steady_clock::time_point now, int64_t tick_ns, double dt);
+  // Makes a pending trajectory whose start time has come the active goal.
+  bool start_pending(std::chrono::steady_clock::time_point now);
+  void announce_start();  // EXECUTING status of the goal just started
+  // One control step at `now`; commands carry its wall time `tick_ns`. The
+  // PID integrates over the time since the previous step.
+  void step(std::chrono::steady_clock::time_point now, int64_t tick_ns);
   void check_goal(std::chrono::steady_clock::time_point now);
   void finish(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
 
+  // The loop thread and the trajectory listener share everything below.
+  std::mutex mutex_;
   const config::RobotConfig& robot_;
   std::shared_ptr<spdlog::logger> log_;
   std::vector<uint32_t> joints_;
@@ -53,6 +62,8 @@ class Controller final : public runtime::Service {
   std::optional<ActiveGoal> pending_;  // received, waiting for its start time
   uint64_t newest_plan_ = 0;           // plans with a lower plan_seq arrived late: dropped
   trajectory::JointSample reference_;
+  double period_s_ = 0;
+  std::optional<std::chrono::steady_clock::time_point> last_step_;
 };
 
 }  // namespace armstack::services

@@ -3,6 +3,7 @@
 // accelerations by the closed forms), on a continuous branch; and one-shot
 // requests (all labelled solutions of a target, or the error).
 #include <memory>
+#include <mutex>
 
 #include "armstack/model/robot_kinematics.hpp"
 #include "armstack/runtime/health.hpp"
@@ -24,6 +25,7 @@ class IkService final : public runtime::Service {
   void convert(const armstack_CartesianTrajectory& trajectory);
   void answer(const armstack_IkRequest& request);
 
+  std::mutex mutex_;  // the loop thread and the trajectory listener share the members below
   const config::RobotConfig& robot_;
   std::shared_ptr<spdlog::logger> log_;
   std::unique_ptr<model::RobotKinematics> kinematics_;

@@ -5,6 +5,7 @@
 // reference the controller follows at that instant (continuous velocity).
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "armstack/planning/motion_planner.hpp"
@@ -71,6 +72,7 @@ class Planner final : public runtime::Service {
   template <class Fn>
   void guarded(uint64_t id, const char* what, Fn&& fn);
 
+  std::mutex mutex_;  // the loop thread and the goal listener share the members below
   const config::RobotConfig& robot_;
   std::shared_ptr<spdlog::logger> log_;
   planning::MotionPlanner planner_;
@@ -86,7 +88,7 @@ class Planner final : public runtime::Service {
   GoalStatusWriter status_;
   JointStateCache joint_states_;
   runtime::HealthMonitor downstream_;
-  std::string not_ready_;  // why goals cannot be served now; empty when ready
+  std::string not_ready_ = "starting up";  // why goals cannot be served now; empty when ready
   std::optional<ActivePlan> active_;
   // Longest recent planning time, s: a preemption takes over at least twice
   // this far ahead, so its trajectory arrives before it is due.
