@@ -1,2 +1,7 @@
+# Header-only helpers the benchmarks share (not the tests' support library:
+# a benchmark must not depend on test code).
+add_library(armstack_bench_support INTERFACE)
+target_include_directories(armstack_bench_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common/include)
 add_subdirectory(ik)
 add_subdirectory(latency)
+add_subdirectory(loop)

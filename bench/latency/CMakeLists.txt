@@ -7,7 +7,7 @@ if(NOT TARGET armstack::service_common)
 endif()
 
 add_executable(bench_latency bench_latency.cpp)
-target_link_libraries(bench_latency PRIVATE armstack::service_common nlohmann_json::nlohmann_json
+target_link_libraries(bench_latency PRIVATE armstack_bench_support armstack::service_common nlohmann_json::nlohmann_json
   Threads::Threads)
 target_compile_definitions(bench_latency PRIVATE ARMSTACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armstack_warnings(bench_latency)

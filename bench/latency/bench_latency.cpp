@@ -62,6 +62,7 @@
 #include <thread>
 #include <vector>
 
+#include "armstack/bench/support.hpp"
 #include "armstack/dds/entity.hpp"
 #include "armstack/dds/qos.hpp"
 #include "armstack/dds/topic.hpp"
@@ -73,10 +74,6 @@
 namespace armstack::bench {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-using Json = nlohmann::ordered_json;
-using namespace std::chrono_literals;
-namespace fs = std::filesystem;
 namespace topics = runtime::topics;
 
 constexpr const char* kRobot = "arm3r";
@@ -185,143 +182,7 @@ std::optional<Options> parse(int argc, char** argv, int& code) {
   return o;
 }
 
-struct Paths {
-  fs::path self;    // this executable
-  fs::path bin;     // build/bin
-  fs::path source;  // the source tree
-  fs::path logs;    // build/bench-logs
-};
-
-Paths find_paths() {
-  Paths p;
-  p.self = fs::read_symlink("/proc/self/exe");
-  p.bin = p.self.parent_path();
-  p.source = ARMSTACK_SOURCE_DIR;
-  p.logs = p.bin.parent_path() / "bench-logs";
-  return p;
-}
-
-// Takes a domain id the way the tests do (tests/support/src/test_domain.cpp): an abstract
-// Unix socket named armstack-test-domain-<id>, machine-wide and freed when we exit, so no
-// test run picks the benchmark's domain while it runs (and the benchmark avoids theirs).
-class DomainLock {
- public:
-  DomainLock() = default;
-  DomainLock(const DomainLock&) = delete;
-  DomainLock& operator=(const DomainLock&) = delete;
-  ~DomainLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  bool try_lock(uint32_t id) {
-    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd < 0) return true;  // cannot coordinate; use the domain anyway
-    sockaddr_un address{};
-    address.sun_family = AF_UNIX;
-    const std::string name = "armstack-test-domain-" + std::to_string(id);
-    std::memcpy(address.sun_path + 1, name.data(), name.size());  // leading NUL: abstract
-    const auto length = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size());
-    if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), length) != 0) {
-      ::close(fd);
-      return false;
-    }
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = fd;
-    return true;
-  }
-
- private:
-  int fd_ = -1;
-};
-
 // ---------------------------------------------------------------- statistics
-
-// Nearest-rank percentile; NaN for no samples.
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
-}
-
-double us(int64_t ns) {
-  return static_cast<double>(ns) * 1e-3;
-}
-
-// Rounded for output; null for NaN.
-Json number(double v, double scale = 100.0) {
-  if (!std::isfinite(v)) return nullptr;
-  return std::round(v * scale) / scale;
-}
-
-// ---------------------------------------------------------------- processes
-
-// Children this process started, for the watchdog.
-std::mutex g_children_mutex;
-std::vector<pid_t> g_children;
-
-bool alive(pid_t pid) {
-  if (::kill(pid, 0) != 0) return errno != ESRCH;
-  // A zombie (exited, not reaped by whoever inherited it) is not running.
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!std::getline(stat, line)) return false;
-  const auto paren = line.rfind(')');
-  return paren == std::string::npos || paren + 2 >= line.size() || line[paren + 2] != 'Z';
-}
-
-// A child process owned by PID: stopped with SIGTERM (then SIGKILL after `grace`) and
-// reaped, never looked up by name.
-class Child {
- public:
-  Child(pid_t pid, std::string name, std::chrono::milliseconds grace = 5s)
-      : pid_(pid), name_(std::move(name)), grace_(grace) {
-    std::lock_guard lock(g_children_mutex);
-    g_children.push_back(pid_);
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() {
-    if (!status_) (void)stop(grace_);
-  }
-  [[nodiscard]] pid_t pid() const { return pid_; }
-
-  // The exit code once it has exited (reaps it).
-  std::optional<int> poll() {
-    if (status_) return status_;
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) finished(status);
-    return status_;
-  }
-
-  // Exit code (negative: signal); SIGKILL after `grace`.
-  int stop(std::chrono::milliseconds grace) {
-    if (poll()) return *status_;
-    ::kill(pid_, SIGTERM);
-    const auto deadline = Clock::now() + grace;
-    while (!poll() && Clock::now() < deadline) std::this_thread::sleep_for(2ms);
-    if (!status_) {
-      std::cerr << "bench_latency: " << name_ << " (pid " << pid_ << ") ignored SIGTERM for "
-                << grace.count() << " ms: SIGKILL\n";
-      ::kill(pid_, SIGKILL);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-      finished(status);
-    }
-    return *status_;
-  }
-
- private:
-  void finished(int status) {
-    status_ = runtime::exit_code(status);
-    std::lock_guard lock(g_children_mutex);
-    std::erase(g_children, pid_);
-  }
-
-  pid_t pid_;
-  std::string name_;
-  std::chrono::milliseconds grace_;
-  std::optional<int> status_;
-};
 
 // The hard time limit: `expired()` turns true at the limit (the loops then end cleanly);
 // if cleanup has not finished 30 s later, every child still registered gets SIGTERM, then
@@ -1081,6 +942,7 @@ int run(const Options& o) {
 }  // namespace armstack::bench
 
 int main(int argc, char** argv) {
+  armstack::bench::program_name() = "bench_latency";
   int code = 0;
   const auto options = armstack::bench::parse(argc, argv, code);
   if (!options) return code;

@@ -1,3 +1,3 @@
 armstack_add_library(NAME service_common
-  SOURCES src/goal_status.cpp src/joint_state_cache.cpp src/ik_messages.cpp
-  DEPS armstack::runtime armstack::model)
+  SOURCES src/goal_status.cpp src/joint_state_cache.cpp src/ik_messages.cpp src/arm_load.cpp
+  DEPS armstack::runtime armstack::model armstack::plant)

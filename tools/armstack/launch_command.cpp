@@ -383,6 +383,8 @@ int run_status(const StatusOptions& o) {
                          {{"period_p50_us", e.loop.period_p50_us},
                           {"period_p99_us", e.loop.period_p99_us},
                           {"period_max_us", e.loop.period_max_us},
+                          {"jitter_p99_us", e.loop.jitter_p99_us},
+                          {"jitter_max_us", e.loop.jitter_max_us},
                           {"overruns", e.loop.overruns},
                           {"iterations", e.loop.iterations}}}});
   }
@@ -391,13 +393,14 @@ int run_status(const StatusOptions& o) {
   } else if (services.empty()) {
     std::cout << "no services of robot '" << name << "' on domain " << o.bus.domain << "\n";
   } else {
-    std::printf("%-13s %8s %-9s %9s %9s %9s %8s %8s  %s\n", "service", "pid", "state", "p50 us",
-                "p99 us", "max us", "overruns", "restarts", "detail");
+    std::printf("%-13s %8s %-9s %9s %9s %9s %10s %8s %8s  %s\n", "service", "pid", "state",
+                "p50 us", "p99 us", "max us", "jitter p99", "overruns", "restarts", "detail");
     for (const auto& [key, e] : health.entries()) {
-      std::printf("%-13s %8u %-9s %9.1f %9.1f %9.1f %8llu %8u  %s\n", e.service.c_str(), e.instance,
-                  std::string(runtime::to_string(e.state)).c_str(), e.loop.period_p50_us,
-                  e.loop.period_p99_us, e.loop.period_max_us,
-                  static_cast<unsigned long long>(e.loop.overruns), e.restarts, e.detail.c_str());
+      std::printf("%-13s %8u %-9s %9.1f %9.1f %9.1f %10.1f %8llu %8u  %s\n", e.service.c_str(),
+                  e.instance, std::string(runtime::to_string(e.state)).c_str(),
+                  e.loop.period_p50_us, e.loop.period_p99_us, e.loop.period_max_us,
+                  e.loop.jitter_p99_us, static_cast<unsigned long long>(e.loop.overruns),
+                  e.restarts, e.detail.c_str());
     }
   }
   return services.empty() ? kTimeout : kOk;

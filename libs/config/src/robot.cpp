@@ -166,6 +166,41 @@ void validate(const RobotConfig& robot, const SourceMap& map) {
                  "planner.max_speed_m_s, max_acceleration_m_s2 and max_jerk_m_s3 must be > 0");
   }
   if (!(p.preempt_lead_s() > 0)) problems.add(map.file(), "planner.preempt_lead_s must be > 0");
+  if (r.has_load()) {
+    const SourceMap load_map = map.nested(r, "load");
+    const RigidBodyLoad& l = r.load();
+    const int links = r.has_five_bar() ? 4 : 2;
+    if (l.link_mass_kg_size() != links) {
+      problems.add(load_map.file(),
+                   "load.link_mass_kg needs " + std::to_string(links) + " values (" +
+                       (r.has_five_bar() ? "l1, l2, l3, l4" : "upper arm, forearm") + "), found " +
+                       std::to_string(l.link_mass_kg_size()));
+    }
+    for (double m : l.link_mass_kg()) {
+      if (!(m >= 0) || !std::isfinite(m)) {
+        problems.add(load_map.where(l, "link_mass_kg"),
+                     "load.link_mass_kg must be >= 0, got " + num(m));
+      }
+    }
+    for (const auto& [field, value] : {std::pair{"payload_kg", l.payload_kg()},
+                                       {"base_inertia_zz", l.base_inertia_zz()},
+                                       {"gravity_m_s2", l.gravity_m_s2()},
+                                       {"controller_model_scale", l.controller_model_scale()}}) {
+      if (!(value >= 0) || !std::isfinite(value)) {
+        problems.add(load_map.where(l, field), std::string("load.") + field + " must be >= 0");
+      }
+    }
+  }
+  for (const auto& [field, value] : {std::pair{"state_timeout_s", r.watchdogs().state_timeout_s()},
+                                     {"command_timeout_s", r.watchdogs().command_timeout_s()}}) {
+    if (!(value > 0.002) || !(value < 10.0)) {
+      problems.add(map.nested(r, "watchdogs").where(r.watchdogs(), field),
+                   std::string("watchdogs.") + field + " must be in (0.002, 10) s");
+    }
+  }
+  if (r.driver_substeps() < 1 || r.driver_substeps() > 1000) {
+    problems.add(map.where(r, "driver_substeps"), "driver_substeps must be in 1..1000");
+  }
   problems.throw_if_any();
 }
 
@@ -260,6 +295,9 @@ plant::DriveParams drive_params(const Joint& joint) {
   p.motor.back_emf_v_s_per_rad = d.back_emf_v_s_per_rad();
   p.motor.resistance_ohm = d.resistance_ohm();
   p.motor.voltage_limit_v = d.voltage_limit_v();
+  p.noise_stddev_rad = d.noise_stddev_rad();
+  p.velocity_noise_stddev_rad_per_s = d.velocity_noise_stddev_rad_s();
+  p.noise_seed = d.noise_seed();
   return p;
 }
 

@@ -13,7 +13,8 @@ namespace {
 std::vector<QosProfile>& mutable_profiles() {
   static std::vector<QosProfile> all = {
       {"command", Reliability::reliable, Durability::volatile_, 16, {}, {}},
-      {"trajectory", Reliability::reliable, Durability::volatile_, 4, {}, {}},
+      // A lease, so a controller notices its trajectory source die mid-goal.
+      {"trajectory", Reliability::reliable, Durability::volatile_, 4, {}, milliseconds(500)},
       {"control", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}},
       {"state", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}},
       {"status", Reliability::reliable, Durability::transient_local, 64, {}, {}},

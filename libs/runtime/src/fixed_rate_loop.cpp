@@ -30,12 +30,12 @@ int64_t monotonic_now() {
 }  // namespace
 
 std::string format(const LoopStatistics& s, double nominal_period_us) {
-  char buffer[200];
+  char buffer[300];
   std::snprintf(buffer, sizeof buffer,
-                "period p50 %.1f us, p99 %.1f us, max %.1f us (nominal %.1f us), %llu overruns in "
-                "%llu iterations",
+                "period p50 %.1f us, p99 %.1f us, max %.1f us (nominal %.1f us), jitter p99 %.1f "
+                "us, max %.1f us, %llu overruns in %llu iterations",
                 s.period_p50_us, s.period_p99_us, s.period_max_us, nominal_period_us,
-                static_cast<unsigned long long>(s.overruns),
+                s.jitter_p99_us, s.jitter_max_us, static_cast<unsigned long long>(s.overruns),
                 static_cast<unsigned long long>(s.iterations));
   return buffer;
 }
@@ -66,6 +66,10 @@ void FixedRateLoop::wait_next() {
     const double period_us = static_cast<double>(now - last_wake_ns_) * 1e-3;
     const auto bin = static_cast<size_t>(period_us / kBinUs);
     ++histogram_[bin < kBins ? bin : kBins];
+    const double jitter_us = std::abs(period_us - static_cast<double>(period_ns_) * 1e-3);
+    const auto jitter_bin = static_cast<size_t>(jitter_us / kBinUs);
+    ++jitter_histogram_[jitter_bin < kBins ? jitter_bin : kBins];
+    jitter_max_us_ = std::max(jitter_max_us_, jitter_us);
     ++samples_;
     if (period_us > max_us_) max_us_ = period_us;
   }
@@ -79,18 +83,20 @@ LoopStatistics FixedRateLoop::statistics() const {
   s.iterations = iterations_;
   s.period_max_us = max_us_;
   if (samples_ == 0) return s;
-  const auto percentile = [&](double q) {
+  const auto percentile = [&](const auto& histogram, double max_us, double q) {
     const auto rank = static_cast<uint64_t>(std::ceil(q * static_cast<double>(samples_)));
     uint64_t seen = 0;
     for (size_t i = 0; i <= kBins; ++i) {
-      seen += histogram_[i];
-      // Bin centre, never above the largest period actually seen.
-      if (seen >= rank) return std::min((static_cast<double>(i) + 0.5) * kBinUs, max_us_);
+      seen += histogram[i];
+      // Bin centre, never above the largest value actually seen.
+      if (seen >= rank) return std::min((static_cast<double>(i) + 0.5) * kBinUs, max_us);
     }
-    return max_us_;
+    return max_us;
   };
-  s.period_p50_us = percentile(0.50);
-  s.period_p99_us = percentile(0.99);
+  s.period_p50_us = percentile(histogram_, max_us_, 0.50);
+  s.period_p99_us = percentile(histogram_, max_us_, 0.99);
+  s.jitter_p99_us = percentile(jitter_histogram_, jitter_max_us_, 0.99);
+  s.jitter_max_us = jitter_max_us_;
   return s;
 }
 

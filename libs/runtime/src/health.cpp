@@ -116,6 +116,8 @@ void HealthPublisher::publish(const std::string& service, const HealthStatus::Sn
   sample.loop.period_p50_us = s.loop.period_p50_us;
   sample.loop.period_p99_us = s.loop.period_p99_us;
   sample.loop.period_max_us = s.loop.period_max_us;
+  sample.loop.jitter_p99_us = s.loop.jitter_p99_us;
+  sample.loop.jitter_max_us = s.loop.jitter_max_us;
   sample.loop.overruns = s.loop.overruns;
   sample.loop.iterations = s.loop.iterations;
   writer_.write(sample);
@@ -132,7 +134,8 @@ void HealthMonitor::update() {
     e.instance = h.instance;
     e.state = from_idl(h.state);
     e.detail = h.detail;
-    e.loop = {h.loop.period_p50_us, h.loop.period_p99_us, h.loop.period_max_us, h.loop.overruns,
+    e.loop = {h.loop.period_p50_us, h.loop.period_p99_us, h.loop.period_max_us,
+              h.loop.jitter_p99_us, h.loop.jitter_max_us, h.loop.overruns,
               h.loop.iterations};
     e.joint_mask = h.joint_mask;
     e.restarts = h.restarts;

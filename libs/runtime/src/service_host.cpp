@@ -60,6 +60,14 @@ int run_services_main(int argc, char** argv, const std::string& program,
       ->delimiter(',');
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  std::string realtime_arg = "auto";
+  app.add_option("--realtime", realtime_arg,
+                 "real-time loops: auto (SCHED_FIFO and locked memory when allowed, else a "
+                 "warning), required, off")
+      ->check(CLI::IsMember({"off", "auto", "required"}));
+  std::string control_log;
+  app.add_option("--control-log", control_log,
+                 "controller: write every control tick to this CSV file (armstack plot reads it)");
   std::vector<std::string> qos_overrides;
   app.add_option("--qos", qos_overrides,
                  "override a QoS profile: NAME:key=value,… (depth, deadline_ms, lease_ms, "
@@ -80,6 +88,18 @@ int run_services_main(int argc, char** argv, const std::string& program,
   }
   spdlog::set_level(spdlog::level::from_str(log_level));
   auto log = make_logger(program);
+  const RealtimeMode realtime = parse_realtime_mode(realtime_arg);
+  if (realtime != RealtimeMode::off) {
+    const RealtimeOutcome locked = lock_process_memory();
+    if (locked.granted) {
+      log->info("{}", locked.detail);
+    } else if (realtime == RealtimeMode::required) {
+      log->error("--realtime required: {}", locked.detail);
+      return 2;
+    } else {
+      log->warn("{}", locked.detail);
+    }
+  }
 
   // Signals are blocked before any other thread exists (DDS makes its own).
   StopSource stop;
@@ -125,8 +145,9 @@ int run_services_main(int argc, char** argv, const std::string& program,
               robot->name(), robot->path.string(), domain,
               dds::describe_domain_config(domain_options), joint_list);
     for (const auto& entry : services) {
-      ServiceContext context{*participant, *robot,
-                             services.size() == 1 ? log : make_logger(entry.name), joints};
+      ServiceContext context{
+          *participant, *robot,   services.size() == 1 ? log : make_logger(entry.name),
+          joints,       realtime, control_log};
       instances.push_back(entry.make(context));
     }
   } catch (const config::ConfigError& e) {

@@ -12,6 +12,7 @@ JointStateCache::JointStateCache(const dds::Participant& participant, const std:
               dds::profile("state")),
       positions_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
       velocities_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
+      torques_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
       received_(joint_count) {}
 
 size_t JointStateCache::update() {
@@ -21,8 +22,16 @@ size_t JointStateCache::update() {
     if (!std::isfinite(s.position_rad) || !std::isfinite(s.velocity)) return;  // never trust NaN
     positions_[s.joint] = s.position_rad;
     velocities_[s.joint] = s.velocity;
+    torques_[s.joint] = std::isfinite(s.motor_torque_nm) ? s.motor_torque_nm : 0.0;
     received_[s.joint] = now;
   });
+}
+
+std::chrono::nanoseconds JointStateCache::age(uint32_t j) const {
+  if (j >= received_.size() || received_[j].time_since_epoch().count() == 0) {
+    return std::chrono::nanoseconds::max();
+  }
+  return std::chrono::steady_clock::now() - received_[j];
 }
 
 bool JointStateCache::fresh(std::chrono::nanoseconds max_age,

@@ -31,7 +31,22 @@ Controller::Controller(const runtime::ServiceContext& context)
                 dds::profile("control")),
       status_(context.participant, robot_.name(), "controller", joint_mask(context.joints)),
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
-      hold_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()))) {
+      hold_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()))),
+      realtime_(context.realtime),
+      state_timeout_(std::chrono::duration_cast<std::chrono::nanoseconds>(
+          std::chrono::duration<double>(robot_.proto.watchdogs().state_timeout_s()))),
+      load_model_(ArmLoad::from_config(robot_, robot_.proto.load().controller_model_scale())),
+      started_(Clock::now()) {
+  if (!context.control_log.empty()) {
+    control_log_ = std::make_unique<ControlLog>(context.control_log, robot_.path.string(), joints_,
+                                                robot_.proto.control_rate_hz());
+    log_row_.resize(joints_.size());
+    log_->info("logging every tick to {}", context.control_log);
+  }
+  if (load_model_) {
+    log_->info("feeding the arm's gravity and inertia forward (model scale {})",
+               robot_.proto.load().controller_model_scale());
+  }
   for (uint32_t j : joints_) {
     const auto& joint = robot_.proto.joints(static_cast<int>(j));
     loops_.emplace_back(config::pid_gains(joint), config::feedforward_model(joint));
@@ -43,8 +58,16 @@ Controller::Controller(const runtime::ServiceContext& context)
 }
 
 void Controller::update_health() {
+  if (braking_) {
+    if (health_.set(runtime::ServiceState::degraded,
+                    "no joint states for " + std::to_string(state_timeout_.count() / 1'000'000) +
+                        " ms: joints braked")) {
+      log_->warn("joint states stopped arriving: braking joints");
+    }
+    return;
+  }
   std::string why;
-  if (!joint_states_.fresh(200ms, joints_)) {
+  if (!joint_states_.fresh(state_timeout_, joints_)) {
     why = "waiting for joint states (motor drivers running?)";
   } else if (commands_.matched() == 0) {
     why = "waiting for a motor driver to subscribe to " + commands_.topic_name();
@@ -70,7 +93,7 @@ void Controller::finish(armstack_GoalState state, armstack_ReasonCode reason,
 }
 
 void Controller::take_trajectories(Clock::time_point now) {
-  trajectories_.take_each([&](const armstack_JointTrajectory& t, const dds_sample_info_t&) {
+  trajectories_.take_each([&](const armstack_JointTrajectory& t, const dds_sample_info_t& info) {
     const uint32_t points = t.time_from_start_s._length;
     const uint32_t dof = t.joint_count;
     if (dof != robot_.joint_count() || t.positions._length != points * dof ||
@@ -122,7 +145,8 @@ void Controller::take_trajectories(Clock::time_point now) {
         status_.publish(pending_->id, armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
                         fmt::format("replaced by goal {} before it started", t.goal_id));
       }
-      pending_ = ActiveGoal{t.goal_id, std::move(trajectory), start, 0, std::nullopt, 0.0};
+      pending_ = ActiveGoal{t.goal_id, std::move(trajectory),  start, 0, std::nullopt,
+                            0.0,       info.publication_handle};
     } catch (const std::invalid_argument& e) {
       status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
                       std::string("bad joint trajectory: ") + e.what());
@@ -193,7 +217,7 @@ void Controller::on_trajectories() {
   // Only when the loop is tracking already; otherwise the next tick decides.
   if (!holding_started_ || !pending_ || now < pending_->start) return;
   joint_states_.update();
-  if (!joint_states_.fresh(200ms, joints_)) return;
+  if (braking_ || !joint_states_.fresh(state_timeout_, joints_)) return;
   start_pending(now);
   step(now, dds_time());
   announce_start();  // after the first command: the status is not on the critical path
@@ -211,11 +235,28 @@ void Controller::step(Clock::time_point now, int64_t tick_ns) {
     reference_.velocity = Eigen::VectorXd::Zero(dof);
     reference_.acceleration = Eigen::VectorXd::Zero(dof);
   }
+  if (load_model_) {
+    load_torques_ =
+        load_model_->torques(reference_.position, reference_.velocity, reference_.acceleration);
+  }
   for (size_t k = 0; k < joints_.size(); ++k) {
     const uint32_t j = joints_[k];
     const control::JointReference ref{reference_.position[j], reference_.velocity[j],
                                       reference_.acceleration[j]};
-    const control::ControlOutput out = loops_[k].update(ref, joint_states_.positions()[j], dt);
+    const control::ControlOutput out = loops_[k].update(ref, joint_states_.positions()[j], dt,
+                                                        load_model_ ? load_torques_[j] : 0.0);
+    if (control_log_) {
+      log_row_[k] = {ref.position,
+                     ref.velocity,
+                     ref.acceleration,
+                     joint_states_.positions()[j],
+                     joint_states_.velocities()[j],
+                     out.command_nm,
+                     out.feedforward_nm,
+                     out.feedback_nm,
+                     out.saturated,
+                     joint_states_.motor_torques()[j]};
+    }
     armstack_MotorCommand command{};
     command.joint = j;
     command.goal_id = goal_ ? goal_->id : 0;
@@ -227,6 +268,32 @@ void Controller::step(Clock::time_point now, int64_t tick_ns) {
     command.brake = false;
     commands_.write(command, tick_ns);
   }
+  if (control_log_) control_log_->write(seconds(now - started_), goal_ ? goal_->id : 0, log_row_);
+}
+
+void Controller::brake(int64_t tick_ns) {
+  for (uint32_t j : joints_) {
+    armstack_MotorCommand command{};
+    command.joint = j;
+    command.brake = true;
+    commands_.write(command, tick_ns);
+  }
+}
+
+void Controller::check_trajectory_source() {
+  dds_liveliness_changed_status_t status{};
+  if (dds_get_liveliness_changed_status(trajectories_.handle(), &status) != DDS_RETCODE_OK) return;
+  if (status.not_alive_count_change == 0 && status.alive_count_change >= 0) return;
+  // A writer was lost. dds reports the last one only; if it is the active
+  // goal's source, nobody can stop or replace the goal any more: hold.
+  if (!goal_ || status.last_publication_handle != goal_->source) return;
+  goal_->trajectory.evaluate(seconds(Clock::now() - goal_->start), reference_);
+  for (uint32_t j : joints_) hold_[j] = reference_.position[j];
+  const uint64_t id = goal_->id;
+  goal_.reset();
+  status_.publish(id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
+                  "the trajectory's source (planner or ik) is gone: holding position");
+  log_->warn("goal {}: trajectory source lost, holding position", id);
 }
 
 void Controller::run(const runtime::StopSource& stop) {
@@ -235,6 +302,7 @@ void Controller::run(const runtime::StopSource& stop) {
   const dds::DataAvailableListener intake(
       trajectories_.handle(), [this] { on_trajectories(); },
       [this](const std::string& e) { log_->error("trajectory intake: {}", e); });
+  runtime::prepare_loop_thread(realtime_, *log_);
   uint64_t ticks = 0;
   while (!stop.stop_requested()) {
     loop.wait_next();
@@ -243,13 +311,18 @@ void Controller::run(const runtime::StopSource& stop) {
     const int64_t tick_ns = dds_time();
     joint_states_.update();
     if (ticks++ % 50 == 0) {
+      check_trajectory_source();
       update_health();
       health_.set_loop(loop.statistics());
     }
-    if (!joint_states_.fresh(200ms, joints_)) {
-      // No feedback: command nothing, so the drivers' watchdogs brake.
+    const bool fresh = joint_states_.fresh(state_timeout_, joints_);
+    if (!fresh && holding_started_) {
+      // The watchdog: without feedback nothing can be controlled; brake now
+      // rather than leave it to the drivers' own command timeout.
+      braking_ = true;
       if (goal_) {
-        finish(armstack_GOAL_ABORTED, armstack_REASON_NOT_READY, "joint states stopped arriving");
+        finish(armstack_GOAL_ABORTED, armstack_REASON_NOT_READY,
+               "joint states stopped arriving: joints braked");
       }
       if (pending_) {
         status_.publish(pending_->id, armstack_GOAL_ABORTED, armstack_REASON_NOT_READY,
@@ -258,7 +331,15 @@ void Controller::run(const runtime::StopSource& stop) {
       }
       holding_started_ = false;
       last_step_.reset();
+    }
+    if (!fresh) {
+      if (braking_) brake(tick_ns);
       continue;
+    }
+    if (braking_) {
+      braking_ = false;
+      log_->info("joint states are back: releasing the brakes, holding where the arm is");
+      update_health();
     }
     if (!holding_started_) {  // first feedback: hold where the arm is, bumplessly
       for (size_t k = 0; k < joints_.size(); ++k) {

@@ -11,11 +11,6 @@ namespace topics = runtime::topics;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-// Commands older than this engage the brake (the controller runs at 1 kHz).
-constexpr auto kCommandTimeout = 100ms;
-}  // namespace
-
 MotorDriver::MotorDriver(const runtime::ServiceContext& context)
     : robot_(context.robot),
       log_(context.log),
@@ -23,7 +18,10 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
                 dds::profile("control")),
       states_(context.participant, topics::name(robot_.name(), topics::kJointState),
               dds::profile("state")),
-      slot_of_joint_(robot_.joint_count(), -1) {
+      slot_of_joint_(robot_.joint_count(), -1),
+      realtime_(context.realtime),
+      command_timeout_(std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(robot_.proto.watchdogs().command_timeout_s()))) {
   for (uint32_t j : context.joints) {
     const auto& joint = robot_.proto.joints(static_cast<int>(j));
     Joint entry{j, plant::Drive(config::drive_params(joint))};
@@ -55,6 +53,7 @@ void MotorDriver::take_commands(Clock::time_point now) {
 void MotorDriver::run(const runtime::StopSource& stop) {
   runtime::FixedRateLoop loop(robot_.proto.driver_rate_hz());
   const double dt = loop.period_s();
+  runtime::prepare_loop_thread(realtime_, *log_);
   health_.set(runtime::ServiceState::ready);
   uint64_t ticks = 0;
   while (!stop.stop_requested()) {
@@ -62,7 +61,8 @@ void MotorDriver::run(const runtime::StopSource& stop) {
     const auto now = Clock::now();
     take_commands(now);
     for (Joint& joint : joints_) {
-      const bool braked = now - joint.command_received > kCommandTimeout;
+      // The watchdog: commands older than this engage the brake.
+      const bool braked = now - joint.command_received > command_timeout_;
       if (braked != joint.braked) {
         log_->info("joint {}: brake {}", joint.index,
                    braked ? "engaged (no fresh commands)" : "released");

@@ -13,6 +13,8 @@ struct LoopStatistics {
   double period_p50_us = 0;
   double period_p99_us = 0;
   double period_max_us = 0;
+  double jitter_p99_us = 0;  // |period - nominal period|
+  double jitter_max_us = 0;
   uint64_t overruns = 0;  // ticks that started after the next tick was due
   uint64_t iterations = 0;
 };
@@ -36,6 +38,8 @@ class FixedRateLoop {
   int64_t last_wake_ns_ = 0;
   mutable std::mutex mutex_;
   std::array<uint32_t, kBins + 1> histogram_{};  // last bin: beyond 10 ms
+  std::array<uint32_t, kBins + 1> jitter_histogram_{};
+  double jitter_max_us_ = 0;
   double max_us_ = 0;
   uint64_t overruns_ = 0;
   uint64_t iterations_ = 0;

@@ -13,6 +13,7 @@
 #include "armstack/config/robot.hpp"
 #include "armstack/dds/entity.hpp"
 #include "armstack/runtime/fixed_rate_loop.hpp"
+#include "armstack/runtime/realtime.hpp"
 #include "armstack/runtime/stop.hpp"
 
 namespace armstack::runtime {
@@ -46,6 +47,8 @@ struct ServiceContext {
   const config::RobotConfig& robot;
   std::shared_ptr<spdlog::logger> log;
   std::vector<uint32_t> joints;  // joints this instance serves (controller, driver); all by default
+  RealtimeMode realtime = RealtimeMode::best_effort;  // for fixed-rate loop threads
+  std::string control_log;  // controller: CSV log of every tick to this file (empty: none)
 };
 
 class Service {

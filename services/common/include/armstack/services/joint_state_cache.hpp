@@ -19,11 +19,15 @@ class JointStateCache {
                            const std::vector<uint32_t>& joints = {}) const;
   [[nodiscard]] const Eigen::VectorXd& positions() const { return positions_; }
   [[nodiscard]] const Eigen::VectorXd& velocities() const { return velocities_; }
+  // Motor torque the drive reports as applied, N m.
+  [[nodiscard]] const Eigen::VectorXd& motor_torques() const { return torques_; }
+  // Time since joint `j`'s last state; max() when none has come yet.
+  [[nodiscard]] std::chrono::nanoseconds age(uint32_t j) const;
   [[nodiscard]] dds::Reader<armstack_JointState>& reader() { return reader_; }
 
  private:
   dds::Reader<armstack_JointState> reader_;
-  Eigen::VectorXd positions_, velocities_;
+  Eigen::VectorXd positions_, velocities_, torques_;
   std::vector<std::chrono::steady_clock::time_point> received_;
 };
 

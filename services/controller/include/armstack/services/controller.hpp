@@ -10,6 +10,8 @@
 #include "armstack/control/joint_controller.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/service.hpp"
+#include "armstack/services/arm_load.hpp"
+#include "armstack/services/control_log.hpp"
 #include "armstack/services/goal_status.hpp"
 #include "armstack/services/joint_state_cache.hpp"
 #include "armstack/trajectory/sampled.hpp"
@@ -29,7 +31,8 @@ class Controller final : public runtime::Service {
     std::chrono::steady_clock::time_point start;  // when tracking starts (may be in the future)
     int64_t start_wall_ns = 0;                    // the same on the wall clock (dds_time)
     std::optional<std::chrono::steady_clock::time_point> settled_since;
-    double last_progress_report = 0;  // EXECUTING at 0 % is sent on receipt
+    double last_progress_report = 0;   // EXECUTING at 0 % is sent on receipt
+    dds_instance_handle_t source = 0;  // the writer that sent the trajectory
   };
 
   void update_health();
@@ -45,6 +48,12 @@ class Controller final : public runtime::Service {
   void step(std::chrono::steady_clock::time_point now, int64_t tick_ns);
   void check_goal(std::chrono::steady_clock::time_point now);
   void finish(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
+  // Watchdogs. No joint states: brake every joint this controller drives
+  // (commands with brake set), abort the goal; released, bumplessly, when
+  // states return. Trajectory source gone (liveliness lost) mid-goal: hold
+  // the reference where it is and abort the goal.
+  void brake(int64_t tick_ns);
+  void check_trajectory_source();
 
   // The loop thread and the trajectory listener share everything below.
   std::mutex mutex_;
@@ -63,6 +72,14 @@ class Controller final : public runtime::Service {
   uint64_t newest_plan_ = 0;           // plans with a lower plan_seq arrived late: dropped
   trajectory::JointSample reference_;
   double period_s_ = 0;
+  runtime::RealtimeMode realtime_;
+  std::chrono::nanoseconds state_timeout_;
+  bool braking_ = false;
+  std::optional<ArmLoad> load_model_;  // gravity and inertia feed-forward
+  Eigen::VectorXd load_torques_;
+  std::unique_ptr<ControlLog> control_log_;
+  std::vector<ControlLogJoint> log_row_;
+  std::chrono::steady_clock::time_point started_;
   std::optional<std::chrono::steady_clock::time_point> last_step_;
 };
 

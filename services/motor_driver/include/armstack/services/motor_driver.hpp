@@ -34,6 +34,8 @@ class MotorDriver final : public runtime::Service {
   dds::Writer<armstack_JointState> states_;
   std::vector<Joint> joints_;
   std::vector<int> slot_of_joint_;  // robot joint index -> entry in joints_, -1 when not ours
+  runtime::RealtimeMode realtime_;
+  std::chrono::steady_clock::duration command_timeout_;
 };
 
 }  // namespace armstack::services

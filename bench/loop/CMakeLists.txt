@@ -1,0 +1,12 @@
+# bench_loop: period jitter and CPU of the 1 kHz controller and driver loops,
+# idle and with the other core loaded, against a bare loop in the same run.
+if(NOT TARGET armstack::service_common)
+  message(STATUS "bench_loop: needs the DDS services (not a pure build); skipping")
+  return()
+endif()
+
+add_executable(bench_loop bench_loop.cpp)
+target_link_libraries(bench_loop PRIVATE armstack_bench_support armstack::service_common
+  nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+target_compile_definitions(bench_loop PRIVATE ARMSTACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+armstack_warnings(bench_loop)
