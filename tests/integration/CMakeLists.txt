@@ -18,3 +18,8 @@ armstack_add_gtest(NAME test_integration_deployments SOURCES test_deployments.cp
   DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration TIMEOUT 180)
 add_dependencies(test_integration_deployments armstack armstack_planner armstack_ik
   armstack_controller armstack_motor_driver armstack_gripper armstack_allinone)
+
+armstack_add_gtest(NAME test_integration_control SOURCES test_control.cpp
+  DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration TIMEOUT 120)
+add_dependencies(test_integration_control armstack armstack_planner armstack_ik
+  armstack_controller armstack_motor_driver)

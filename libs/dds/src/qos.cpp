@@ -109,6 +109,12 @@ Qos::Qos(const QosProfile& p, EndpointKind kind) : qos_(dds_create_qos()) {
                                 ? DDS_DURABILITY_TRANSIENT_LOCAL
                                 : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, p.history_depth);
+  if (p.durability == Durability::transient_local && kind == EndpointKind::writer) {
+    // What a late joiner gets is the durability service's history, which
+    // defaults to 1 sample per instance, not the writer's history depth.
+    dds_qset_durability_service(qos_, 0, DDS_HISTORY_KEEP_LAST, p.history_depth,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  }
   // A reader requesting a shorter deadline or liveliness lease than the
   // writer offers gets no data at all (e.g. when a deployment overrides the
   // writers' profile), so only writers carry them; readers keep the default

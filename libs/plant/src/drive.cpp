@@ -135,16 +135,9 @@ void Drive::apply_backlash(double du) {
   state_.joint_position = u - play_;
 }
 
-StepStatus Drive::step(double command, CommandMode mode, double load_torque_joint, double dt) {
-  if (!std::isfinite(dt) || dt <= 0.0) return StepStatus::invalid_dt;
-  if (!std::isfinite(command) || !std::isfinite(load_torque_joint)) {
-    return StepStatus::invalid_input;
-  }
-  if (mode == CommandMode::voltage && !voltage_ok_) return StepStatus::mode_unavailable;
-
+Drive::Law Drive::make_law(double command, CommandMode mode, bool& saturated) const {
   const DriveParams& p = params_;
   const double limit = p.torque_limit_nm;
-  bool saturated = false;
   Law law;
   law.limit = limit;
   if (mode == CommandMode::torque) {
@@ -168,6 +161,26 @@ StepStatus Drive::step(double command, CommandMode mode, double load_torque_join
       law.w_sat_neg = (law.volts + limit / law.gain) / law.k_e;
     }
   }
+  return law;
+}
+
+double Drive::motor_torque(double command, CommandMode mode, double motor_velocity) const {
+  if (mode == CommandMode::voltage && !voltage_ok_) return 0.0;
+  bool saturated = false;
+  return motor_torque_at(make_law(command, mode, saturated), motor_velocity);
+}
+
+StepStatus Drive::step(double command, CommandMode mode, double load_torque_joint, double dt) {
+  if (!std::isfinite(dt) || dt <= 0.0) return StepStatus::invalid_dt;
+  if (!std::isfinite(command) || !std::isfinite(load_torque_joint)) {
+    return StepStatus::invalid_input;
+  }
+  if (mode == CommandMode::voltage && !voltage_ok_) return StepStatus::mode_unavailable;
+
+  const DriveParams& p = params_;
+  const double limit = p.torque_limit_nm;
+  bool saturated = false;
+  const Law law = make_law(command, mode, saturated);
 
   const double j = p.j_eq;
   const double t_load = p.gear_ratio * load_torque_joint;  // T_weq

@@ -268,7 +268,8 @@ void Controller::step(Clock::time_point now, int64_t tick_ns) {
     command.brake = false;
     commands_.write(command, tick_ns);
   }
-  if (control_log_) control_log_->write(seconds(now - started_), goal_ ? goal_->id : 0, log_row_);
+  if (control_log_)
+    control_log_->write(seconds(now.time_since_epoch()), goal_ ? goal_->id : 0, log_row_);
 }
 
 void Controller::brake(int64_t tick_ns) {

@@ -4,6 +4,7 @@
 
 #include "armstack/runtime/fixed_rate_loop.hpp"
 #include "armstack/runtime/topics.hpp"
+#include "armstack/services/arm_load.hpp"
 
 namespace armstack::services {
 
@@ -22,19 +23,42 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
       realtime_(context.realtime),
       command_timeout_(std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(robot_.proto.watchdogs().command_timeout_s()))) {
+  const plant::LoadModel load = load_model(robot_, 1.0);
+  const bool has_load = !std::holds_alternative<plant::NoLoad>(load);
+  const bool all_joints = context.joints.size() == robot_.joint_count();
+  const auto n = static_cast<Eigen::Index>(robot_.joint_count());
+  command_ = q_ = qd_ = previous_velocities_ = Eigen::VectorXd::Zero(n);
+  std::vector<plant::DriveParams> drives;
+  for (uint32_t j = 0; j < robot_.joint_count(); ++j) {
+    drives.push_back(config::drive_params(robot_.proto.joints(static_cast<int>(j))));
+  }
   for (uint32_t j : context.joints) {
     const auto& joint = robot_.proto.joints(static_cast<int>(j));
-    Joint entry{j, plant::Drive(config::drive_params(joint))};
+    Joint entry{j, plant::Drive(drives[j]), std::nullopt};
     entry.drive.reset(joint.initial_position_rad());
+    if (has_load && !all_joints) entry.load.emplace(load, static_cast<int>(j));
     slot_of_joint_[j] = static_cast<int>(joints_.size());
-    joints_.push_back(entry);
+    joints_.push_back(std::move(entry));
     log_->info(
         "joint {} ({}): J_eq {} kg m^2, B_eq {} N m s/rad, gear ratio {}, torque limit {} "
         "N m, starts at {} rad",
         j, joint.name(), joint.drive().j_eq(), joint.drive().b_eq(), joint.drive().gear_ratio(),
         joint.drive().torque_limit_nm(), joint.initial_position_rad());
   }
-  log_->info("motor driver sim for {} at {} Hz", robot_.name(), robot_.proto.driver_rate_hz());
+  if (all_joints) {
+    plant_.emplace(drives, load, plant::ArmPlantOptions{robot_.proto.driver_substeps()});
+    if (plant_->reset(config::initial_positions(robot_)) != plant::PlantStatus::ok) {
+      throw std::runtime_error("the arm cannot start at its initial positions: " +
+                               plant_->last_error());
+    }
+  } else if (has_load) {
+    others_.emplace(context.participant, robot_.name(), robot_.joint_count());
+  }
+  log_->info("motor driver sim for {} at {} Hz: {}", robot_.name(), robot_.proto.driver_rate_hz(),
+             !has_load    ? "independent drives, no arm load"
+             : all_joints ? "coupled arm dynamics, " +
+                                std::to_string(robot_.proto.driver_substeps()) + " sub-steps"
+                          : "arm load from the other joints' published states");
 }
 
 void MotorDriver::take_commands(Clock::time_point now) {
@@ -48,6 +72,77 @@ void MotorDriver::take_commands(Clock::time_point now) {
     joint.torque_command = c.brake ? 0.0 : c.torque_nm;
     joint.command_received = c.brake ? Clock::time_point{} : now;
   });
+}
+
+void MotorDriver::step_coupled(double dt) {
+  for (const Joint& joint : joints_)
+    command_[joint.index] = joint.braked ? 0.0 : joint.torque_command;
+  held_ = plant_->joint_positions();
+  if (!plant::advanced(plant_->step(command_, plant::CommandMode::torque, dt))) {
+    if (!load_error_logged_) {
+      log_->error("the arm cannot move on ({}): holding it", plant_->last_error());
+      load_error_logged_ = true;
+    }
+    return;
+  }
+  load_error_logged_ = false;
+  bool any_braked = false;
+  for (const Joint& joint : joints_) any_braked = any_braked || joint.braked;
+  if (!any_braked) return;
+  // A brake locks its joint where it is: the others move on.
+  q_ = plant_->joint_positions();
+  qd_ = plant_->joint_velocities();
+  for (const Joint& joint : joints_) {
+    if (!joint.braked) continue;
+    q_[joint.index] = held_[joint.index];  // exactly: no creep under gravity
+    qd_[joint.index] = 0.0;
+  }
+  (void)plant_->reset(q_, qd_);
+}
+
+void MotorDriver::step_separately(double dt) {
+  if (others_) {
+    others_->update();
+    q_ = others_->positions();
+    qd_ = others_->velocities();
+  }
+  for (Joint& joint : joints_) {
+    if (joint.braked) {
+      joint.drive.reset(joint.drive.state().joint_position, 0.0);
+      continue;
+    }
+    double load = 0.0;
+    if (joint.load) {
+      const Eigen::VectorXd qdd_others = (qd_ - previous_velocities_) / dt;
+      const auto torque = joint.load->load_torque(q_, qd_, qdd_others, joint.drive,
+                                                  joint.torque_command, plant::CommandMode::torque);
+      if (torque) {
+        load = *torque;
+      } else if (!load_error_logged_) {
+        log_->warn("joint {}: no arm load ({}); stepping without it", joint.index,
+                   torque.error().message);
+        load_error_logged_ = true;
+      }
+    }
+    (void)joint.drive.step(joint.torque_command, plant::CommandMode::torque, load, dt);
+  }
+  previous_velocities_ = qd_;
+}
+
+void MotorDriver::publish_states() {
+  for (Joint& joint : joints_) {
+    const auto j = static_cast<int>(joint.index);
+    const plant::DriveMeasurement measured = plant_ ? plant_->measure(j) : joint.drive.measure();
+    const plant::DriveState& state = plant_ ? plant_->drive(j).state() : joint.drive.state();
+    armstack_JointState out{};
+    out.joint = joint.index;
+    out.position_rad = measured.joint_position;
+    out.velocity = measured.joint_velocity;
+    out.motor_torque_nm = joint.braked ? 0.0 : state.motor_torque;
+    out.current_a = state.current;
+    out.braked = joint.braked;
+    states_.write(out);
+  }
 }
 
 void MotorDriver::run(const runtime::StopSource& stop) {
@@ -68,22 +163,13 @@ void MotorDriver::run(const runtime::StopSource& stop) {
                    braked ? "engaged (no fresh commands)" : "released");
         joint.braked = braked;
       }
-      if (braked) {
-        // The brake locks the joint where it is.
-        joint.drive.reset(joint.drive.state().joint_position, 0.0);
-      } else {
-        (void)joint.drive.step(joint.torque_command, plant::CommandMode::torque, 0.0, dt);
-      }
-      const plant::DriveMeasurement measured = joint.drive.measure();
-      armstack_JointState state{};
-      state.joint = joint.index;
-      state.position_rad = measured.joint_position;
-      state.velocity = measured.joint_velocity;
-      state.motor_torque_nm = braked ? 0.0 : joint.drive.state().motor_torque;
-      state.current_a = joint.drive.state().current;
-      state.braked = braked;
-      states_.write(state);
     }
+    if (plant_) {
+      step_coupled(dt);
+    } else {
+      step_separately(dt);
+    }
+    publish_states();
     if (++ticks % 100 == 0) health_.set_loop(loop.statistics());
   }
   log_->info("loop statistics: {}", runtime::format(loop.statistics(), dt * 1e6));

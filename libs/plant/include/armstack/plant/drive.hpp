@@ -151,6 +151,12 @@ class Drive {
   [[nodiscard]] StepStatus step(double command, CommandMode mode, double load_torque_joint,
                                 double dt);
 
+  // The motor torque T_M (N m, after the voltage and torque saturations) this
+  // command produces at the given motor speed (rad/s), as step() evaluates it.
+  // No state change. Voltage mode without usable DcMotorParams returns 0. Used
+  // by the coupled plant (arm_plant.hpp) to evaluate the drive at trial states.
+  double motor_torque(double command, CommandMode mode, double motor_velocity) const;
+
   const DriveState& state() const { return state_; }
   const DriveParams& params() const { return params_; }
   bool voltage_mode_available() const { return voltage_ok_; }
@@ -160,6 +166,7 @@ class Drive {
 
  private:
   struct Law;
+  Law make_law(double command, CommandMode mode, bool& saturated) const;
   double motor_torque_at(const Law& law, double motor_velocity) const;
   void apply_backlash(double du);
   double gaussian();

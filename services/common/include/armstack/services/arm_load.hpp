@@ -1,28 +1,32 @@
 #pragma once
 // The arm's rigid-body load on its joints, M(q) qdd + C(q, qd) qd + g(q), from
-// the robot config's `load { … }`: what the controller feeds forward (scaled
-// by controller_model_scale, to test a wrong model) and what the simulated
-// drives integrate.
+// the robot config's `load { … }`: what the simulated drives integrate
+// (plant::ArmPlant) and what the controller feeds forward (its masses scaled
+// by controller_model_scale, to test a wrong model).
 #include <Eigen/Core>
 #include <optional>
 
 #include "armstack/config/robot.hpp"
-#include "armstack/plant/arm3r_dynamics.hpp"
+#include "armstack/plant/arm_plant.hpp"
 
 namespace armstack::services {
 
+// NoLoad when the config has no load { … }; `model_scale` multiplies every
+// mass and inertia. Throws config::ConfigError for an invalid load.
+plant::LoadModel load_model(const config::RobotConfig& robot, double model_scale);
+
 class ArmLoad {
  public:
-  // None when the config has no load; `model_scale` multiplies the masses and
-  // inertia (1 for the plant, controller_model_scale for the controller).
+  // None when the config has no load.
   static std::optional<ArmLoad> from_config(const config::RobotConfig& robot, double model_scale);
-  // Joint-side torques the load needs at (q, qd, qdd), N m.
+  // Joint-side torques the load needs at (q, qd, qdd), N m; zero where the
+  // model has no solution (a five-bar at a singular pose).
   [[nodiscard]] Eigen::VectorXd torques(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                         const Eigen::VectorXd& qdd) const;
 
  private:
-  explicit ArmLoad(const plant::Arm3RInertial& arm3r) : arm3r_(arm3r) {}
-  plant::Arm3RInertial arm3r_;
+  explicit ArmLoad(plant::LoadModel model) : model_(std::move(model)) {}
+  plant::LoadModel model_;
 };
 
 }  // namespace armstack::services

@@ -27,6 +27,8 @@ class ControlLog {
   ControlLog& operator=(const ControlLog&) = delete;
   ~ControlLog();
   // `joints` in the order given to the constructor.
+  // t_s: CLOCK_MONOTONIC seconds, shared by every process on the host, so
+  // the logs of per-joint controllers merge on it.
   void write(double t_s, uint64_t goal_id, const std::vector<ControlLogJoint>& joints);
 
  private:
