@@ -1,3 +1,8 @@
+# Header-only helpers the benchmarks share (not the tests' support library:
+# a benchmark must not depend on test code).
+add_library(armstack_bench_support INTERFACE)
+target_include_directories(armstack_bench_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common/include)
 add_subdirectory(ik)
 add_subdirectory(latency)
 add_subdirectory(record)
+add_subdirectory(loop)

@@ -62,6 +62,7 @@
 #include <thread>
 #include <vector>
 
+#include "armstack/bench/support.hpp"
 #include "armstack/dds/entity.hpp"
 #include "armstack/dds/qos.hpp"
 #include "armstack/dds/topic.hpp"
@@ -73,10 +74,6 @@
 namespace armstack::bench {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-using Json = nlohmann::ordered_json;
-using namespace std::chrono_literals;
-namespace fs = std::filesystem;
 namespace topics = runtime::topics;
 
 constexpr const char* kRobot = "arm3r";
@@ -84,6 +81,8 @@ constexpr const char* kPingTopic = "bench/ping";
 constexpr const char* kPongTopic = "bench/pong";
 constexpr int kStackHops = 3;  // planner, ik, controller
 constexpr int kFloorWarmup = 1000;
+constexpr int kSpacedRoundTrips = 200;
+constexpr std::chrono::milliseconds kSpacedFloorPause{50};
 constexpr int kWarmupGoals = 3;  // the first one moves from the start pose: not a small move
 constexpr auto kGoalTimeout = 5s;
 constexpr auto kWarmupGoalTimeout = 15s;
@@ -183,143 +182,7 @@ std::optional<Options> parse(int argc, char** argv, int& code) {
   return o;
 }
 
-struct Paths {
-  fs::path self;    // this executable
-  fs::path bin;     // build/bin
-  fs::path source;  // the source tree
-  fs::path logs;    // build/bench-logs
-};
-
-Paths find_paths() {
-  Paths p;
-  p.self = fs::read_symlink("/proc/self/exe");
-  p.bin = p.self.parent_path();
-  p.source = ARMSTACK_SOURCE_DIR;
-  p.logs = p.bin.parent_path() / "bench-logs";
-  return p;
-}
-
-// Takes a domain id the way the tests do (tests/support/src/test_domain.cpp): an abstract
-// Unix socket named armstack-test-domain-<id>, machine-wide and freed when we exit, so no
-// test run picks the benchmark's domain while it runs (and the benchmark avoids theirs).
-class DomainLock {
- public:
-  DomainLock() = default;
-  DomainLock(const DomainLock&) = delete;
-  DomainLock& operator=(const DomainLock&) = delete;
-  ~DomainLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  bool try_lock(uint32_t id) {
-    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd < 0) return true;  // cannot coordinate; use the domain anyway
-    sockaddr_un address{};
-    address.sun_family = AF_UNIX;
-    const std::string name = "armstack-test-domain-" + std::to_string(id);
-    std::memcpy(address.sun_path + 1, name.data(), name.size());  // leading NUL: abstract
-    const auto length = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size());
-    if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), length) != 0) {
-      ::close(fd);
-      return false;
-    }
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = fd;
-    return true;
-  }
-
- private:
-  int fd_ = -1;
-};
-
 // ---------------------------------------------------------------- statistics
-
-// Nearest-rank percentile; NaN for no samples.
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
-}
-
-double us(int64_t ns) {
-  return static_cast<double>(ns) * 1e-3;
-}
-
-// Rounded for output; null for NaN.
-Json number(double v, double scale = 100.0) {
-  if (!std::isfinite(v)) return nullptr;
-  return std::round(v * scale) / scale;
-}
-
-// ---------------------------------------------------------------- processes
-
-// Children this process started, for the watchdog.
-std::mutex g_children_mutex;
-std::vector<pid_t> g_children;
-
-bool alive(pid_t pid) {
-  if (::kill(pid, 0) != 0) return errno != ESRCH;
-  // A zombie (exited, not reaped by whoever inherited it) is not running.
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!std::getline(stat, line)) return false;
-  const auto paren = line.rfind(')');
-  return paren == std::string::npos || paren + 2 >= line.size() || line[paren + 2] != 'Z';
-}
-
-// A child process owned by PID: stopped with SIGTERM (then SIGKILL after `grace`) and
-// reaped, never looked up by name.
-class Child {
- public:
-  Child(pid_t pid, std::string name, std::chrono::milliseconds grace = 5s)
-      : pid_(pid), name_(std::move(name)), grace_(grace) {
-    std::lock_guard lock(g_children_mutex);
-    g_children.push_back(pid_);
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() {
-    if (!status_) (void)stop(grace_);
-  }
-  [[nodiscard]] pid_t pid() const { return pid_; }
-
-  // The exit code once it has exited (reaps it).
-  std::optional<int> poll() {
-    if (status_) return status_;
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) finished(status);
-    return status_;
-  }
-
-  // Exit code (negative: signal); SIGKILL after `grace`.
-  int stop(std::chrono::milliseconds grace) {
-    if (poll()) return *status_;
-    ::kill(pid_, SIGTERM);
-    const auto deadline = Clock::now() + grace;
-    while (!poll() && Clock::now() < deadline) std::this_thread::sleep_for(2ms);
-    if (!status_) {
-      std::cerr << "bench_latency: " << name_ << " (pid " << pid_ << ") ignored SIGTERM for "
-                << grace.count() << " ms: SIGKILL\n";
-      ::kill(pid_, SIGKILL);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-      finished(status);
-    }
-    return *status_;
-  }
-
- private:
-  void finished(int status) {
-    status_ = runtime::exit_code(status);
-    std::lock_guard lock(g_children_mutex);
-    std::erase(g_children, pid_);
-  }
-
-  pid_t pid_;
-  std::string name_;
-  std::chrono::milliseconds grace_;
-  std::optional<int> status_;
-};
 
 // The hard time limit: `expired()` turns true at the limit (the loops then end cleanly);
 // if cleanup has not finished 30 s later, every child still registered gets SIGTERM, then
@@ -446,6 +309,7 @@ struct PingPong {
   uint64_t expected = 0;  // id of the ping in flight
   int received = 0;
   int kicks = 0;
+  bool spaced = false;  // the main thread sends each ping after a pause, not the pong listener
   Clock::time_point last_progress;
   std::vector<double> rtt_us;
 
@@ -468,7 +332,7 @@ void on_pong(dds_entity_t, void* arg) {
       if (s.goal_id != pp->expected || pp->done()) return;  // a late answer to a re-sent ping
       if (++pp->received > pp->warmup) pp->rtt_us.push_back(us(now - s.stamp.source_time_ns));
       pp->last_progress = Clock::now();
-      if (pp->done()) {
+      if (pp->done() || pp->spaced) {
         pp->cv.notify_all();
       } else {
         pp->send_locked();
@@ -485,15 +349,18 @@ struct Floor {
   int resent = 0;
 };
 
+// Back to back (spacing 0) the receiving threads and CPUs stay hot; with a
+// pause between pings, as between goals, each ping wakes an idle receiver.
 Floor measure_floor(const dds::Participant& participant, const Paths& paths, int round_trips,
-                    const Abort& abort) {
+                    const Abort& abort, std::chrono::milliseconds spacing = 0ms) {
   const uint32_t domain = participant.domain_id();
   dds::Writer<armstack_CancelRequest> ping(participant, kPingTopic, dds::profile("request"));
   dds::Reader<armstack_CancelRequest> pong(participant, kPongTopic, dds::profile("request"));
   PingPong pp;
   pp.pong = &pong;
   pp.ping = ping.handle();
-  pp.warmup = kFloorWarmup;
+  pp.spaced = spacing > 0ms;
+  pp.warmup = pp.spaced ? 10 : kFloorWarmup;
   pp.total = round_trips;
   pp.rtt_us.reserve(static_cast<size_t>(round_trips));
   DataListener listener(pong.handle(), &pp, on_pong);
@@ -511,9 +378,19 @@ Floor measure_floor(const dds::Participant& participant, const Paths& paths, int
     pp.last_progress = Clock::now();
     pp.send_locked();
     const auto deadline = Clock::now() + 120s;
+    int answered = 0;
     while (!pp.done()) {
       pp.cv.wait_for(lock, 100ms);
       if (pp.done()) break;
+      if (pp.spaced && pp.received > answered) {
+        answered = pp.received;
+        lock.unlock();
+        std::this_thread::sleep_for(spacing);
+        lock.lock();
+        pp.last_progress = Clock::now();
+        pp.send_locked();
+        continue;
+      }
       if (abort.requested() || Clock::now() > deadline) {
         throw std::runtime_error("floor ping-pong did not finish (" + std::to_string(pp.received) +
                                  " round trips)");
@@ -934,6 +811,15 @@ void print_table(const Json& out) {
   }
   std::printf("\nratio_to_floor (per_service e2e p50 / (%d x one-way floor)): %s (goal: <= 2)\n",
               kStackHops, cell(out["ratio_to_floor"], 2).c_str());
+  if (out.contains("spaced_floor")) {
+    std::printf(
+        "spaced floor (a ping every %s ms, as goals are spaced): one-way %s us; "
+        "per_service e2e p50 / (%d x it) = %s\n",
+        cell(out["spaced_floor"]["pause_ms"], 0).c_str(),
+        cell(out["spaced_floor"]["one_way_us"], 2).c_str(), kStackHops,
+        out.contains("ratio_to_spaced_floor") ? cell(out["ratio_to_spaced_floor"], 2).c_str()
+                                              : "-");
+  }
   if (out["deployments"].contains("all_in_one")) {
     std::printf("all_in_one e2e p50: %s us (goal: < 50 us)\n",
                 cell(out["deployments"]["all_in_one"]["e2e_p50_us"]).c_str());
@@ -990,6 +876,16 @@ int run(const Options& o) {
                 {"round_trips", f.round_trips},
                 {"pings_resent", f.resent}};
   };
+  // The stack's goals are spaced (each waits for the previous one to end), so
+  // its hops wake idle receivers; this floor pays the same wake-up. Reported
+  // beside the back-to-back floor, which the ratio uses.
+  const Floor spaced_floor =
+      measure_floor(participant, paths, kSpacedRoundTrips, abort, kSpacedFloorPause);
+  if (!o.json) {
+    std::cerr << "spaced floor (" << kSpacedFloorPause.count() << " ms pauses): RTT p50 "
+              << spaced_floor.rtt_p50_us << " us over " << spaced_floor.round_trips
+              << " round trips\n";
+  }
   Json deployments = Json::object();
   Json floor_measurements = Json::array();
   std::optional<Floor> main_floor;
@@ -1018,6 +914,12 @@ int run(const Options& o) {
       "default loopback config; one-way = RTT p50 / 2; measured right before each "
       "deployment, the top-level one before per_service";
   out["floor_measurements"] = floor_measurements;
+  out["spaced_floor"] = floor_json(spaced_floor);
+  out["spaced_floor"]["pause_ms"] = kSpacedFloorPause.count();
+  if (deployments.contains("per_service") && deployments["per_service"]["e2e_p50_us"].is_number()) {
+    out["ratio_to_spaced_floor"] = number(deployments["per_service"]["e2e_p50_us"].get<double>() /
+                                          (kStackHops * spaced_floor.one_way_us));
+  }
   out["goals"] = o.goals;
   out["domain"] = domain;
   out["deployments"] = deployments;
@@ -1040,6 +942,7 @@ int run(const Options& o) {
 }  // namespace armstack::bench
 
 int main(int argc, char** argv) {
+  armstack::bench::program_name() = "bench_latency";
   int code = 0;
   const auto options = armstack::bench::parse(argc, argv, code);
   if (!options) return code;

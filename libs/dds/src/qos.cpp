@@ -13,7 +13,8 @@ namespace {
 std::vector<QosProfile>& mutable_profiles() {
   static std::vector<QosProfile> all = {
       {"command", Reliability::reliable, Durability::volatile_, 16, {}, {}},
-      {"trajectory", Reliability::reliable, Durability::volatile_, 4, {}, {}},
+      // A lease, so a controller notices its trajectory source die mid-goal.
+      {"trajectory", Reliability::reliable, Durability::volatile_, 4, {}, milliseconds(500)},
       {"control", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}},
       {"state", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}},
       {"status", Reliability::reliable, Durability::transient_local, 64, {}, {}},
@@ -108,6 +109,12 @@ Qos::Qos(const QosProfile& p, EndpointKind kind) : qos_(dds_create_qos()) {
                                 ? DDS_DURABILITY_TRANSIENT_LOCAL
                                 : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, p.history_depth);
+  if (p.durability == Durability::transient_local && kind == EndpointKind::writer) {
+    // What a late joiner gets is the durability service's history, which
+    // defaults to 1 sample per instance, not the writer's history depth.
+    dds_qset_durability_service(qos_, 0, DDS_HISTORY_KEEP_LAST, p.history_depth,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  }
   // A reader requesting a shorter deadline or liveliness lease than the
   // writer offers gets no data at all (e.g. when a deployment overrides the
   // writers' profile), so only writers carry them; readers keep the default

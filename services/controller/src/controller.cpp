@@ -2,8 +2,10 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "armstack/dds/listener.hpp"
 #include "armstack/runtime/fixed_rate_loop.hpp"
 #include "armstack/runtime/topics.hpp"
 
@@ -29,7 +31,22 @@ Controller::Controller(const runtime::ServiceContext& context)
                 dds::profile("control")),
       status_(context.participant, robot_.name(), "controller", joint_mask(context.joints)),
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
-      hold_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()))) {
+      hold_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()))),
+      realtime_(context.realtime),
+      state_timeout_(std::chrono::duration_cast<std::chrono::nanoseconds>(
+          std::chrono::duration<double>(robot_.proto.watchdogs().state_timeout_s()))),
+      load_model_(ArmLoad::from_config(robot_, robot_.proto.load().controller_model_scale())),
+      started_(Clock::now()) {
+  if (!context.control_log.empty()) {
+    control_log_ = std::make_unique<ControlLog>(context.control_log, robot_.path.string(), joints_,
+                                                robot_.proto.control_rate_hz());
+    log_row_.resize(joints_.size());
+    log_->info("logging every tick to {}", context.control_log);
+  }
+  if (load_model_) {
+    log_->info("feeding the arm's gravity and inertia forward (model scale {})",
+               robot_.proto.load().controller_model_scale());
+  }
   for (uint32_t j : joints_) {
     const auto& joint = robot_.proto.joints(static_cast<int>(j));
     loops_.emplace_back(config::pid_gains(joint), config::feedforward_model(joint));
@@ -41,8 +58,16 @@ Controller::Controller(const runtime::ServiceContext& context)
 }
 
 void Controller::update_health() {
+  if (braking_) {
+    if (health_.set(runtime::ServiceState::degraded,
+                    "no joint states for " + std::to_string(state_timeout_.count() / 1'000'000) +
+                        " ms: joints braked")) {
+      log_->warn("joint states stopped arriving: braking joints");
+    }
+    return;
+  }
   std::string why;
-  if (!joint_states_.fresh(200ms, joints_)) {
+  if (!joint_states_.fresh(state_timeout_, joints_)) {
     why = "waiting for joint states (motor drivers running?)";
   } else if (commands_.matched() == 0) {
     why = "waiting for a motor driver to subscribe to " + commands_.topic_name();
@@ -68,7 +93,7 @@ void Controller::finish(armstack_GoalState state, armstack_ReasonCode reason,
 }
 
 void Controller::take_trajectories(Clock::time_point now) {
-  trajectories_.take_each([&](const armstack_JointTrajectory& t, const dds_sample_info_t&) {
+  trajectories_.take_each([&](const armstack_JointTrajectory& t, const dds_sample_info_t& info) {
     const uint32_t points = t.time_from_start_s._length;
     const uint32_t dof = t.joint_count;
     if (dof != robot_.joint_count() || t.positions._length != points * dof ||
@@ -120,7 +145,8 @@ void Controller::take_trajectories(Clock::time_point now) {
         status_.publish(pending_->id, armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
                         fmt::format("replaced by goal {} before it started", t.goal_id));
       }
-      pending_ = ActiveGoal{t.goal_id, std::move(trajectory), start, 0, std::nullopt, 0.0};
+      pending_ = ActiveGoal{t.goal_id, std::move(trajectory),  start, 0, std::nullopt,
+                            0.0,       info.publication_handle};
     } catch (const std::invalid_argument& e) {
       status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
                       std::string("bad joint trajectory: ") + e.what());
@@ -128,8 +154,8 @@ void Controller::take_trajectories(Clock::time_point now) {
   });
 }
 
-void Controller::start_pending(Clock::time_point now) {
-  if (!pending_ || now < pending_->start) return;
+bool Controller::start_pending(Clock::time_point now) {
+  if (!pending_ || now < pending_->start) return false;
   if (goal_) {
     finish(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
            fmt::format("replaced by goal {}", pending_->id));
@@ -138,6 +164,10 @@ void Controller::start_pending(Clock::time_point now) {
   pending_.reset();
   goal_->start_wall_ns =
       dds_time() - std::chrono::duration_cast<std::chrono::nanoseconds>(now - goal_->start).count();
+  return true;
+}
+
+void Controller::announce_start() {
   status_.publish(goal_->id, armstack_GOAL_EXECUTING, armstack_REASON_NONE,
                   fmt::format("tracking {:.3f} s", goal_->trajectory.duration()), 0.0,
                   goal_->start_wall_ns);
@@ -180,7 +210,23 @@ void Controller::check_goal(Clock::time_point now) {
   }
 }
 
-void Controller::step(Clock::time_point now, int64_t tick_ns, double dt) {
+void Controller::on_trajectories() {
+  const std::lock_guard lock(mutex_);
+  const auto now = Clock::now();
+  take_trajectories(now);
+  // Only when the loop is tracking already; otherwise the next tick decides.
+  if (!holding_started_ || !pending_ || now < pending_->start) return;
+  joint_states_.update();
+  if (braking_ || !joint_states_.fresh(state_timeout_, joints_)) return;
+  start_pending(now);
+  step(now, dds_time());
+  announce_start();  // after the first command: the status is not on the critical path
+}
+
+void Controller::step(Clock::time_point now, int64_t tick_ns) {
+  // Measured, not nominal: a step on a trajectory's arrival falls between ticks.
+  const double dt = last_step_ ? std::clamp(seconds(now - *last_step_), 1e-6, 0.1) : period_s_;
+  last_step_ = now;
   const auto dof = static_cast<Eigen::Index>(robot_.joint_count());
   if (goal_) {
     goal_->trajectory.evaluate(seconds(now - goal_->start), reference_);
@@ -189,11 +235,28 @@ void Controller::step(Clock::time_point now, int64_t tick_ns, double dt) {
     reference_.velocity = Eigen::VectorXd::Zero(dof);
     reference_.acceleration = Eigen::VectorXd::Zero(dof);
   }
+  if (load_model_) {
+    load_torques_ =
+        load_model_->torques(reference_.position, reference_.velocity, reference_.acceleration);
+  }
   for (size_t k = 0; k < joints_.size(); ++k) {
     const uint32_t j = joints_[k];
     const control::JointReference ref{reference_.position[j], reference_.velocity[j],
                                       reference_.acceleration[j]};
-    const control::ControlOutput out = loops_[k].update(ref, joint_states_.positions()[j], dt);
+    const control::ControlOutput out = loops_[k].update(ref, joint_states_.positions()[j], dt,
+                                                        load_model_ ? load_torques_[j] : 0.0);
+    if (control_log_) {
+      log_row_[k] = {ref.position,
+                     ref.velocity,
+                     ref.acceleration,
+                     joint_states_.positions()[j],
+                     joint_states_.velocities()[j],
+                     out.command_nm,
+                     out.feedforward_nm,
+                     out.feedback_nm,
+                     out.saturated,
+                     joint_states_.motor_torques()[j]};
+    }
     armstack_MotorCommand command{};
     command.joint = j;
     command.goal_id = goal_ ? goal_->id : 0;
@@ -205,25 +268,62 @@ void Controller::step(Clock::time_point now, int64_t tick_ns, double dt) {
     command.brake = false;
     commands_.write(command, tick_ns);
   }
+  if (control_log_)
+    control_log_->write(seconds(now.time_since_epoch()), goal_ ? goal_->id : 0, log_row_);
+}
+
+void Controller::brake(int64_t tick_ns) {
+  for (uint32_t j : joints_) {
+    armstack_MotorCommand command{};
+    command.joint = j;
+    command.brake = true;
+    commands_.write(command, tick_ns);
+  }
+}
+
+void Controller::check_trajectory_source() {
+  dds_liveliness_changed_status_t status{};
+  if (dds_get_liveliness_changed_status(trajectories_.handle(), &status) != DDS_RETCODE_OK) return;
+  if (status.not_alive_count_change == 0 && status.alive_count_change >= 0) return;
+  // A writer was lost. dds reports the last one only; if it is the active
+  // goal's source, nobody can stop or replace the goal any more: hold.
+  if (!goal_ || status.last_publication_handle != goal_->source) return;
+  goal_->trajectory.evaluate(seconds(Clock::now() - goal_->start), reference_);
+  for (uint32_t j : joints_) hold_[j] = reference_.position[j];
+  const uint64_t id = goal_->id;
+  goal_.reset();
+  status_.publish(id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
+                  "the trajectory's source (planner or ik) is gone: holding position");
+  log_->warn("goal {}: trajectory source lost, holding position", id);
 }
 
 void Controller::run(const runtime::StopSource& stop) {
   runtime::FixedRateLoop loop(robot_.proto.control_rate_hz());
-  const double dt = loop.period_s();
+  period_s_ = loop.period_s();
+  const dds::DataAvailableListener intake(
+      trajectories_.handle(), [this] { on_trajectories(); },
+      [this](const std::string& e) { log_->error("trajectory intake: {}", e); });
+  runtime::prepare_loop_thread(realtime_, *log_);
   uint64_t ticks = 0;
   while (!stop.stop_requested()) {
     loop.wait_next();
+    const std::lock_guard lock(mutex_);
     const auto now = Clock::now();
     const int64_t tick_ns = dds_time();
     joint_states_.update();
     if (ticks++ % 50 == 0) {
+      check_trajectory_source();
       update_health();
       health_.set_loop(loop.statistics());
     }
-    if (!joint_states_.fresh(200ms, joints_)) {
-      // No feedback: command nothing, so the drivers' watchdogs brake.
+    const bool fresh = joint_states_.fresh(state_timeout_, joints_);
+    if (!fresh && holding_started_) {
+      // The watchdog: without feedback nothing can be controlled; brake now
+      // rather than leave it to the drivers' own command timeout.
+      braking_ = true;
       if (goal_) {
-        finish(armstack_GOAL_ABORTED, armstack_REASON_NOT_READY, "joint states stopped arriving");
+        finish(armstack_GOAL_ABORTED, armstack_REASON_NOT_READY,
+               "joint states stopped arriving: joints braked");
       }
       if (pending_) {
         status_.publish(pending_->id, armstack_GOAL_ABORTED, armstack_REASON_NOT_READY,
@@ -231,7 +331,16 @@ void Controller::run(const runtime::StopSource& stop) {
         pending_.reset();
       }
       holding_started_ = false;
+      last_step_.reset();
+    }
+    if (!fresh) {
+      if (braking_) brake(tick_ns);
       continue;
+    }
+    if (braking_) {
+      braking_ = false;
+      log_->info("joint states are back: releasing the brakes, holding where the arm is");
+      update_health();
     }
     if (!holding_started_) {  // first feedback: hold where the arm is, bumplessly
       for (size_t k = 0; k < joints_.size(); ++k) {
@@ -240,12 +349,13 @@ void Controller::run(const runtime::StopSource& stop) {
       }
       holding_started_ = true;
     }
-    take_trajectories(now);
-    start_pending(now);
-    step(now, tick_ns, dt);
+    take_trajectories(now);  // in case the listener left one for the tick
+    const bool started = start_pending(now);
+    step(now, tick_ns);
+    if (started) announce_start();
     if (goal_) check_goal(now);
   }
-  log_->info("loop statistics: {}", runtime::format(loop.statistics(), dt * 1e6));
+  log_->info("loop statistics: {}", runtime::format(loop.statistics(), period_s_ * 1e6));
 }
 
 }  // namespace armstack::services
