@@ -173,13 +173,14 @@ TEST_F(DyntypeCdr, JointStateServiceHealthAndIkReply) {
   sh.joint_mask = 0;
   sh.restarts = 3;
   std::strcpy(sh.detail, "");
-  sh.loop = {10.5, 20.25, 99.0, 1, 1000};
+  sh.loop = {10.5, 20.25, 99.0, 4.5, 8.25, 1, 1000};
   const auto sh_bytes = serialized(&armstack_ServiceHealth_desc, "dyntype/sh", &sh);
   const Codec shc = codec(&armstack_ServiceHealth_desc);
   EXPECT_EQ(shc.to_json(sh_bytes).dump(),
             R"({"stamp":{"source_time_ns":1,"seq":2},"service":"planner","instance":4242,)"
             R"("state":"SERVICE_DEGRADED","joint_mask":0,"restarts":3,"detail":"",)"
             R"("loop":{"period_p50_us":10.5,"period_p99_us":20.25,"period_max_us":99.0,)"
+            R"("jitter_p99_us":4.5,"jitter_max_us":8.25,)"
             R"("overruns":1,"iterations":1000}})");
   const FlatRow sh_row = shc.to_row(sh_bytes);
   EXPECT_EQ(sh_row.columns.back(), "loop.iterations");
