@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   add("plot", "SVG figures and index.html of a control log", armstack::cli::add_plot_command);
   add("record", "record DDS topics to an MCAP file", armstack::cli::add_record_command);
   add("log", "MCAP recordings: info, echo, export, recover", armstack::cli::add_log_command);
-  add("replay", "republish a recorded MCAP log on DDS with its timing", armstack::cli::add_replay_command);
+  add("replay", "republish a recorded MCAP log on DDS with its timing",
+      armstack::cli::add_replay_command);
   add("topic", "live topics: list, echo, hz", armstack::cli::add_topic_command);
   add("accuracy", "ISO 9283 positioning test (AP, RP)", armstack::cli::add_accuracy_command);
   try {
