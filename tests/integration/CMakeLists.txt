@@ -17,7 +17,7 @@ add_dependencies(test_integration_motion armstack armstack_planner armstack_ik a
 armstack_add_gtest(NAME test_integration_deployments SOURCES test_deployments.cpp
   DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration TIMEOUT 180)
 add_dependencies(test_integration_deployments armstack armstack_planner armstack_ik
-  armstack_controller armstack_motor_driver armstack_gripper armstack_allinone)
+  armstack_controller armstack_motor_driver armstack_gripper armstack_allinone armstack_logger)
 
 armstack_add_gtest(NAME test_integration_recording SOURCES test_recording.cpp
   DEPS armstack::test_support armstack::log nlohmann_json::nlohmann_json

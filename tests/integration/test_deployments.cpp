@@ -92,6 +92,38 @@ INSTANTIATE_TEST_SUITE_P(Shipped, Deployments,
                          ::testing::Values("per_service", "all_in_one", "per_joint", "fivebar",
                                            "two_robots"));
 
+// The logger as one of a deployment's processes: the goal's run is in its file.
+TEST(Launcher, LoggedDeploymentRecordsTheRunWithoutLosses) {
+  testing::TestDomain domain;
+  const std::string dir = logs_dir() + "/recordings";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Process launcher(
+      {testing::bin("armstack"), "launch", testing::source_path("deploy/per_service_logged.pbtxt"),
+       "--domain", std::to_string(domain.id())},
+      {{"ARMSTACK_RECORD_DIR", dir}}, logs_dir() + "/launch.log");
+  ASSERT_TRUE(wait_for_output(launcher, "all services ready")) << launcher.output();
+  const json result = goal(domain.id(), "arm3r", {"0.3", "0.25", "0.55"});
+  EXPECT_EQ(result["state"], "succeeded");
+  EXPECT_EQ(launcher.stop(), 0) << launcher.output();
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() == ".mcap") files.push_back(e.path().string());
+  }
+  ASSERT_EQ(files.size(), 1u) << launcher.output();
+  const auto info =
+      testing::run_command({testing::bin("armstack"), "log", "info", files[0], "--json"}, {}, 30s);
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const json j = json::parse(info.out);
+  EXPECT_EQ(j["losses"]["lost"], 0);
+  EXPECT_EQ(j["losses"]["queue_dropped"], 0);
+  std::map<std::string, uint64_t> counts;
+  for (const auto& t : j["topics"]) counts[t["topic"]] = t["message_count"];
+  EXPECT_EQ(counts["arm3r/goal"], 1u);
+  EXPECT_GT(counts["arm3r/joint_state"], 1000u);
+  EXPECT_GT(counts["arm3r/motor_command"], 1000u);
+}
+
 TEST(Launcher, RestartsACrashedServiceAndTheNextGoalSucceeds) {
   testing::TestDomain domain;
   Process launcher(

@@ -9,7 +9,8 @@ namespace armstack::config {
 
 namespace {
 
-const std::set<std::string> kServices = {"planner", "ik", "controller", "motor_driver", "gripper"};
+const std::set<std::string> kServices = {"planner",      "ik",      "controller",
+                                         "motor_driver", "gripper", "logger"};
 
 std::string join(const std::vector<std::string>& items, const std::string& sep) {
   std::string out;
@@ -98,7 +99,10 @@ LoadedDeployment load_deployment(const std::filesystem::path& path) {
     for (const auto& s : spec.services()) {
       if (!kServices.count(s)) {
         add(where, "process '" + spec.name() + "': unknown service '" + s +
-                       "' (known: planner, ik, controller, motor_driver, gripper)");
+                       "' (known: planner, ik, controller, motor_driver, gripper, logger)");
+      } else if (s == "logger" && spec.services_size() > 1) {
+        // The all-in-one host runs the control services; the recorder has its own process.
+        add(where, "process '" + spec.name() + "': the logger runs in a process of its own");
       } else if (s == "gripper" && !robot.proto.has_gripper()) {
         add(where, "process '" + spec.name() + "': robot '" + robot_name + "' has no gripper");
       }
