@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "armstack/config/robot.hpp"
+#include "armstack/log/mcap_reader.hpp"
 #include "armstack/log/mcap_writer.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/testing/process.hpp"
@@ -210,6 +211,57 @@ TEST_F(Recording, GoalRunIsRecordedCompletelyAndReadsBack) {
   uint64_t rows = 0;
   for (std::string line; std::getline(in, line);) ++rows;
   EXPECT_EQ(rows, c[r + "joint_state"]);
+}
+
+// Every message of `file` per topic, in file order (log time), as bytes and
+// source timestamps; best-effort health is left out (it may drop by design).
+std::map<std::string, std::vector<std::pair<std::vector<std::byte>, uint64_t>>> messages_of(
+    const fs::path& file) {
+  std::map<std::string, std::vector<std::pair<std::vector<std::byte>, uint64_t>>> out;
+  const log::McapReader reader(file.string());
+  reader.for_each_message_in_log_time_order([&](const log::MessageView& m) {
+    const std::string topic = reader.channel(m.channel_id)->topic;
+    if (topic.ends_with("/health")) return;
+    out[topic].emplace_back(std::vector<std::byte>(m.data.begin(), m.data.end()), m.publish_time);
+  });
+  return out;
+}
+
+// Record a goal run, replay the file into a fresh bus with no services, and
+// record that: the same samples, byte for byte, in the same order, with the
+// same source timestamps. The replay announces the recorded type
+// information, so the second recorder discovers the replayed topics.
+TEST_F(Recording, RecordReplayRecordGivesTheSameSamplesInOrder) {
+  const fs::path first = dir_ / "first.mcap", second = dir_ / "second.mcap";
+  {
+    Process recorder = start_recorder(first, 6);
+    const auto r = goal(0.32, 0.2, 0.55);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    EXPECT_EQ(recorder.stop(), 0) << recorder.output();
+  }
+  testing::TestDomain fresh;
+  Process recorder({testing::bin("armstack"), "record", "-o", second.string(), "--domain",
+                    std::to_string(fresh.id()), "--topics", robot_.name() + "/.*"},
+                   {}, dir_ / "record_again.log");
+  std::this_thread::sleep_for(500ms);  // joined the domain
+  const auto replay = armstack_cli(
+      {"replay", first.string(), "--domain", std::to_string(fresh.id()), "--exclude", "health"});
+  ASSERT_EQ(replay.exit_code, 0) << replay.out << replay.err;
+  std::this_thread::sleep_for(500ms);  // the last samples are in the recorder's queue
+  EXPECT_EQ(recorder.stop(), 0) << recorder.output();
+
+  const auto a = messages_of(first), b = messages_of(second);
+  ASSERT_GE(a.size(), 6u);
+  for (const auto& [topic, sent] : a) {
+    ASSERT_TRUE(b.contains(topic)) << topic << " was not recorded again:\n" << recorder.output();
+    const auto& again = b.at(topic);
+    ASSERT_EQ(again.size(), sent.size()) << topic;
+    for (size_t i = 0; i < sent.size(); ++i) {
+      ASSERT_EQ(again[i].first, sent[i].first) << topic << " message " << i;
+      ASSERT_EQ(again[i].second, sent[i].second) << topic << " message " << i;
+    }
+  }
+  EXPECT_EQ(b.size(), a.size());
 }
 
 TEST_F(Recording, KilledRecorderLeavesRecoverableChunks) {

@@ -19,6 +19,20 @@
 namespace armstack::recording {
 
 namespace {
+std::string to_hex(const unsigned char* data, uint32_t size) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string out;
+  if (data == nullptr) return out;
+  out.reserve(2 * size);
+  for (uint32_t i = 0; i < size; ++i) {
+    out += kDigits[data[i] >> 4];
+    out += kDigits[data[i] & 0xf];
+  }
+  return out;
+}
+}  // namespace
+
+namespace {
 
 constexpr uint32_t kTakeBatch = 64;
 
@@ -356,12 +370,16 @@ struct Recorder::Impl {
     (void)dds_builtintopic_get_endpoint_type_info(&ep, &type_info);
     dds_entity_t topic = 0;
     dyntype::TypeLibrary library;
+    std::string type_information, type_mapping;
     if (type_info != nullptr) {
       dds_topic_descriptor_t* desc = nullptr;
       const dds_return_t rc =
           dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, pp, type_info,
                                       DDS_MSECS(options.type_lookup_timeout.count()), &desc);
       if (rc != DDS_RETCODE_OK) throw std::runtime_error("type lookup failed");
+      // Kept in the file so a replay can announce the same type information.
+      type_information = to_hex(desc->type_information.data, desc->type_information.sz);
+      type_mapping = to_hex(desc->type_mapping.data, desc->type_mapping.sz);
       topic = dds_create_topic(pp, desc, name.c_str(), nullptr, nullptr);
       dds_delete_topic_descriptor(desc);
       if (topic < 0) throw std::runtime_error("create topic failed");
@@ -390,6 +408,10 @@ struct Recorder::Impl {
     t->stamp = stamp_layout(library);
     const WriterQos wq = writer_qos_from(ep.qos);
     t->metadata = channel_metadata(t->type_name, wq, is_keyed(library));
+    if (!type_information.empty() && !type_mapping.empty()) {
+      t->metadata["dds.type_information"] = type_information;
+      t->metadata["dds.type_mapping"] = type_mapping;
+    }
     t->idl = dyntype::to_idl(library);
     Topic* raw = t.get();
     {

@@ -2,6 +2,8 @@
 
 #include <dds/ddsi/ddsi_serdata.h>
 #include <dds/ddsi/ddsi_sertype.h>
+#include <dds/ddsi/ddsi_typelib.h>
+#include <dds/ddsrt/heap.h>
 #include <dds/ddsrt/md5.h>
 
 #include <algorithm>
@@ -197,6 +199,7 @@ namespace {
 struct RawSertype {
   ddsi_sertype c;  // first: Cyclone casts between the two
   std::optional<KeyExtractor> key;
+  std::vector<uint8_t> type_information, type_mapping;  // empty: none announced
 };
 
 struct RawSerdata {
@@ -344,6 +347,31 @@ void st_realloc_samples(void** ptrs, const ddsi_sertype*, void*, size_t, size_t 
   for (size_t i = 0; i < count; ++i) ptrs[i] = nullptr;
 }
 void st_free_samples(const ddsi_sertype*, void**, size_t, dds_free_op_t) {}
+// Type information from the recorded blobs, deserialized per call like
+// Cyclone's own sertypes do (the caller owns the result).
+ddsi_typeinfo_t* st_type_info(const ddsi_sertype* t) {
+  const auto* st = reinterpret_cast<const RawSertype*>(t);
+  if (st->type_information.empty()) return nullptr;
+  ddsi_sertype_cdr_data_t blob{static_cast<uint32_t>(st->type_information.size()),
+                               const_cast<uint8_t*>(st->type_information.data())};
+  return ddsi_typeinfo_deser(&blob);
+}
+ddsi_typemap_t* st_type_map(const ddsi_sertype* t) {
+  const auto* st = reinterpret_cast<const RawSertype*>(t);
+  if (st->type_mapping.empty()) return nullptr;
+  ddsi_sertype_cdr_data_t blob{static_cast<uint32_t>(st->type_mapping.size()),
+                               const_cast<uint8_t*>(st->type_mapping.data())};
+  return ddsi_typemap_deser(&blob);
+}
+ddsi_typeid_t* st_type_id(const ddsi_sertype* t, ddsi_typeid_kind_t kind) {
+  ddsi_typeinfo_t* info = st_type_info(t);
+  if (info == nullptr) return nullptr;
+  ddsi_typeid_t* id = ddsi_typeinfo_typeid(info, kind);
+  ddsi_typeinfo_fini(info);
+  ddsrt_free(info);
+  return id;
+}
+
 // Name, keyedness and ops are compared by Cyclone already.
 bool st_equal(const ddsi_sertype*, const ddsi_sertype*) {
   return true;
@@ -361,7 +389,11 @@ const ddsi_sertype_ops kSertypeOps = [] {
   ops.free_samples = st_free_samples;
   ops.equal = st_equal;
   ops.hash = st_hash;
-  // type_id, type_map, type_info: none (matching by type name, see header).
+  // Return nullptr when the recording has no type information (then
+  // readers match by type name only, see header).
+  ops.type_id = st_type_id;
+  ops.type_map = st_type_map;
+  ops.type_info = st_type_info;
   // derive_sertype: none, so the writer uses this sertype for every
   // representation and the recorded bytes go out as they are.
   return ops;
@@ -376,6 +408,8 @@ RawWriter::RawWriter(dds_entity_t participant, RawWriterOptions options)
   ddsi_sertype_init(&st->c, options_.type_name.c_str(), &kSertypeOps, &kSerdataOps, keyless);
   st->c.allowed_data_representation = DDS_DATA_REPRESENTATION_RESTRICT_DEFAULT;
   st->key = options_.key;
+  st->type_information = options_.type_information;
+  st->type_mapping = options_.type_mapping;
   ddsi_sertype* sertype = &st->c;
   topic_ = dds_create_topic_sertype(participant, options_.topic.c_str(), &sertype, nullptr, nullptr,
                                     nullptr);

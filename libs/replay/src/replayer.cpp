@@ -33,6 +33,24 @@ std::string apply_remaps(const std::vector<Remap>& remaps, const std::string& to
 }
 
 namespace {
+
+// Bytes of a hex string in the channel metadata; empty when absent or not hex.
+std::vector<uint8_t> from_hex(const log::StringMap& metadata, const std::string& key) {
+  const auto it = metadata.find(key);
+  if (it == metadata.end() || it->second.size() % 2 != 0) return {};
+  const auto digit = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    return -1;
+  };
+  std::vector<uint8_t> out(it->second.size() / 2);
+  for (size_t i = 0; i < out.size(); ++i) {
+    const int hi = digit(it->second[2 * i]), lo = digit(it->second[2 * i + 1]);
+    if (hi < 0 || lo < 0) return {};
+    out[i] = static_cast<uint8_t>(hi * 16 + lo);
+  }
+  return out;
+}
 struct StopIteration {};  // unwinds the reader's message loop
 }  // namespace
 
@@ -140,6 +158,12 @@ struct Replayer::Impl {
       wo.qos = qos_from_metadata(p.channel->metadata);
       wo.key = p.key;
       wo.representation = p.representation.value_or(DDS_DATA_REPRESENTATION_XCDR1);
+      wo.type_information = from_hex(p.channel->metadata, "dds.type_information");
+      wo.type_mapping = from_hex(p.channel->metadata, "dds.type_mapping");
+      if (wo.type_information.empty() || wo.type_mapping.empty()) {
+        wo.type_information.clear();
+        wo.type_mapping.clear();
+      }
       dds::validate_topic_name(wo.topic);
       writers.emplace(id, std::make_unique<RawWriter>(participant->handle(), wo));
       summaries.push_back({p.channel->topic, wo.topic, p.type_name, p.count});

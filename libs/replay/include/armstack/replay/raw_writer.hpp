@@ -73,6 +73,12 @@ struct RawWriterOptions {
   // Advertised data representation: XCDR1 for what Cyclone writes for @final
   // types (encapsulation 00 00/00 01), XCDR2 otherwise.
   dds_data_representation_id_t representation = DDS_DATA_REPRESENTATION_XCDR1;
+  // XCDR2-serialized TypeInformation and TypeMapping as the recorder found
+  // them (channel metadata dds.type_information / dds.type_mapping). With
+  // them the writer announces the type like the original writer did, so a
+  // generic recorder or `topic echo` can discover it; without, compiled
+  // readers still match by type name.
+  std::vector<uint8_t> type_information, type_mapping;
 };
 
 // The data representation a serialized sample's encapsulation header names.
