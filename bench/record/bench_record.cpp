@@ -12,15 +12,18 @@
 //   recorder  a Recorder writing bench-logs/record_<size>.mcap (zstd chunks)
 // Rate = samples / (last - first reception); MB/s counts the serialized
 // sample; CPU % = this process's user+system time / wall time of the phase;
-// ratio = recorder samples/s / raw samples/s.
+// ratio = recorder samples/s / raw samples/s. The phases alternate (raw,
+// recorder, raw, …) --repeats times per size and the medians are compared:
+// on a shared 2-core machine one raw phase alone varies by 3x.
 //
-// Usage: bench_record [--json] [--seconds S] [--domain D]
+// Usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D]
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -232,6 +235,7 @@ int main(int argc, char** argv) {
   }
   bool json = false;
   double seconds = 3.0;
+  int repeats = 3;
   uint32_t domain = 231;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -239,10 +243,12 @@ int main(int argc, char** argv) {
       json = true;
     } else if (a == "--seconds" && i + 1 < argc) {
       seconds = std::stod(argv[++i]);
+    } else if (a == "--repeats" && i + 1 < argc) {
+      repeats = std::max(1, std::stoi(argv[++i]));
     } else if (a == "--domain" && i + 1 < argc) {
       domain = static_cast<uint32_t>(std::stoul(argv[++i]));
     } else {
-      std::cerr << "usage: bench_record [--json] [--seconds S] [--domain D]\n";
+      std::cerr << "usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D]\n";
       return 2;
     }
   }
@@ -251,17 +257,34 @@ int main(int argc, char** argv) {
   nlohmann::ordered_json out;
   out["benchmark"] = "record";
   out["seconds_per_phase"] = seconds;
+  out["repeats"] = repeats;
   nlohmann::ordered_json sizes = nlohmann::ordered_json::array();
   bool ok = true;
   for (uint32_t size : {64u, 1024u, 16384u}) {
-    const Result raw = run_raw(argv[0], domain, size, seconds);
-    const Result rec = run_recorder(argv[0], domain, size, seconds,
-                                    (dir / ("record_" + std::to_string(size) + ".mcap")).string());
+    std::vector<Result> raws, recs;
+    nlohmann::ordered_json runs = nlohmann::ordered_json::array();
+    for (int k = 0; k < repeats; ++k) {
+      raws.push_back(run_raw(argv[0], domain, size, seconds));
+      recs.push_back(run_recorder(argv[0], domain, size, seconds,
+                                  (dir / ("record_" + std::to_string(size) + ".mcap")).string()));
+      runs.push_back({{"raw", to_json(raws.back())}, {"recorder", to_json(recs.back())}});
+    }
+    // The run with the median rate of each; losses summed over all runs.
+    const auto median = [](std::vector<Result> v) {
+      std::sort(v.begin(), v.end(),
+                [](const Result& a, const Result& b) { return a.rate() < b.rate(); });
+      return v[v.size() / 2];
+    };
+    const Result raw = median(raws);
+    Result rec = median(recs);
+    rec.lost = 0;
+    for (const Result& r : recs) rec.lost += r.lost;
     const double ratio = raw.rate() > 0 ? rec.rate() / raw.rate() : 0;
     nlohmann::ordered_json s;
     s["payload_bytes"] = size;
     s["raw"] = to_json(raw);
     s["recorder"] = to_json(rec);
+    s["runs"] = runs;
     s["ratio_to_raw"] = ratio;
     s["goal_met"] = ratio >= 0.9 && rec.lost == 0;
     ok = ok && s["goal_met"].get<bool>();
