@@ -8,7 +8,7 @@
 namespace armstack::dds {
 
 std::string host_domain_config(const std::string& address, const std::vector<std::string>& peers,
-                               double lease_s) {
+                               double lease_s, bool realtime_threads) {
   // Without multicast, discovery is unicast to every peer on the ports of
   // every participant index. MaxAutoParticipantIndex 100 keeps all ports
   // (7400 + 250*domain + 10 + 2*index + 1) inside the domain's own 250-port
@@ -17,6 +17,18 @@ std::string host_domain_config(const std::string& address, const std::vector<std
   for (const auto& p : peers) peer_list += "<Peer address=\"" + p + "\"/>";
   char lease[32];
   std::snprintf(lease, sizeof lease, "%.3fs", lease_s);
+  std::string threads;
+  if (realtime_threads) {
+    // One receive thread ("recv"; the per-socket "recvUC" cannot be
+    // configured by name) and the event and delivery threads.
+    threads = "<Threads>";
+    for (const char* name : {"recv", "tev", "dq.builtins", "dq.user"}) {
+      threads += std::string("<Thread Name=\"") + name +
+                 "\"><Scheduling><Class>realtime</Class><Priority>" +
+                 std::to_string(kDdsThreadPriority) + "</Priority></Scheduling></Thread>";
+    }
+    threads += "</Threads>";
+  }
   return std::string(R"(<CycloneDDS><Domain id="any">
   <General>
     <Interfaces><NetworkInterface address=")") +
@@ -31,7 +43,10 @@ std::string host_domain_config(const std::string& address, const std::vector<std
     <LeaseDuration>)" +
          lease + R"(</LeaseDuration>
   </Discovery>
-  <Internal><GenerateKeyhash>true</GenerateKeyhash></Internal>
+  <Internal><GenerateKeyhash>true</GenerateKeyhash>)" +
+         (realtime_threads ? "<MultipleReceiveThreads>false</MultipleReceiveThreads>" : "") +
+         R"(</Internal>
+  )" + threads + R"(
 </Domain></CycloneDDS>)";
 }
 
@@ -55,7 +70,10 @@ std::shared_ptr<void> acquire_domain(const DomainOptions& options) {
   static std::map<uint32_t, std::weak_ptr<void>> domains;
   std::lock_guard lock(mutex);
   if (auto existing = domains[options.domain_id].lock()) return existing;
-  const std::string config = options.config.empty() ? default_domain_config() : options.config;
+  const std::string config =
+      options.config.empty()
+          ? host_domain_config("127.0.0.1", {"127.0.0.1"}, 10.0, options.realtime_threads)
+          : options.config;
   const dds_entity_t domain = dds_create_domain(options.domain_id, config.c_str());
   if (domain < 0) {
     throw Error(domain, "create DDS domain " + std::to_string(options.domain_id) +

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 
 namespace armstack::runtime {
 
@@ -27,6 +28,13 @@ RealtimeOutcome lock_process_memory() {
   const int error = errno;
   return {false, std::string("cannot lock memory: ") + std::strerror(error) +
                      " (run as root, grant CAP_IPC_LOCK, or raise the memlock limit)"};
+}
+
+bool realtime_allowed() {
+  bool granted = false;
+  std::thread probe([&] { granted = make_thread_realtime(1).granted; });
+  probe.join();
+  return granted;
 }
 
 RealtimeOutcome make_thread_realtime(int priority) {

@@ -135,7 +135,14 @@ int run_services_main(int argc, char** argv, const std::string& program,
                                                        entry.name) != selected.end();
       if (chosen) services.push_back(entry);
     }
-    const dds::DomainOptions domain_options{domain, read_dds_config(dds_config_path)};
+    dds::DomainOptions domain_options{domain, read_dds_config(dds_config_path)};
+    // Cyclone's threads under SCHED_FIFO too, when a loop will be: else a
+    // loop's write or take can wait behind an ordinary busy process.
+    const bool has_loop = std::any_of(services.begin(), services.end(), [](const auto& e) {
+      return e.name == "controller" || e.name == "motor_driver";
+    });
+    domain_options.realtime_threads =
+        has_loop && realtime != RealtimeMode::off && realtime_allowed();
     participant = std::make_unique<dds::Participant>(domain_options);
     std::string joint_list;
     for (uint32_t j : joints) joint_list += (joint_list.empty() ? "" : ",") + std::to_string(j);

@@ -38,6 +38,11 @@ class Entity {
 struct DomainOptions {
   uint32_t domain_id = 0;
   std::string config;
+  // With the built-in config: run Cyclone's receive, timed-event and
+  // delivery threads under SCHED_FIFO (below the 1 kHz loops), so a busy
+  // ordinary process cannot hold up a loop's write or take. Only when the
+  // process may use SCHED_FIFO, else Cyclone cannot create its threads.
+  bool realtime_threads = false;
 };
 
 // The built-in configuration: loopback only, no multicast, unicast discovery
@@ -47,7 +52,10 @@ std::string default_domain_config();
 // A host's configuration: bound to `address` only, unicast discovery of
 // `peers` (include the host itself), participant lease `lease_s`.
 std::string host_domain_config(const std::string& address, const std::vector<std::string>& peers,
-                               double lease_s);
+                               double lease_s, bool realtime_threads = false);
+
+// SCHED_FIFO priority of Cyclone's threads with realtime_threads.
+inline constexpr int kDdsThreadPriority = 30;
 
 // What the participant will actually use, for logging: "CYCLONEDDS_URI=…",
 // "built-in loopback" or "deployment config".

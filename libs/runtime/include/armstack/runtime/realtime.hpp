@@ -26,6 +26,9 @@ struct RealtimeOutcome {
 // no page fault stalls a loop, and untouched stack reserves cost nothing).
 RealtimeOutcome lock_process_memory();
 
+// Whether this process may use SCHED_FIFO (tried on a short-lived thread).
+bool realtime_allowed();
+
 // Puts the calling thread under SCHED_FIFO at `priority` (1..99).
 RealtimeOutcome make_thread_realtime(int priority);
 
