@@ -48,18 +48,21 @@ std::optional<ArmLoad> ArmLoad::from_config(const config::RobotConfig& robot, do
   return ArmLoad(load_model(robot, model_scale));
 }
 
-Eigen::VectorXd ArmLoad::torques(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
-                                 const Eigen::VectorXd& qdd) const {
+void ArmLoad::torques(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                      const Eigen::VectorXd& qdd, Eigen::VectorXd& out) const {
   if (const auto* arm = std::get_if<plant::Arm3RInertial>(&model_)) {
     const plant::Arm3RDynamicsTerms d = plant::arm3r_dynamics(*arm, q, qd);
-    return d.M * Eigen::Vector3d(qdd) + d.C * Eigen::Vector3d(qd) + d.gravity;
+    out = d.M * Eigen::Vector3d(qdd) + d.C * Eigen::Vector3d(qd) + d.gravity;
+    return;
   }
   if (const auto* five = std::get_if<plant::FiveBarInertial>(&model_)) {
     const auto d = plant::fivebar_dynamics(*five, q, qd);
-    if (!d) return Eigen::VectorXd::Zero(q.size());
-    return d->M * Eigen::Vector2d(qdd) + d->C * Eigen::Vector2d(qd) + d->gravity;
+    if (d) {
+      out = d->M * Eigen::Vector2d(qdd) + d->C * Eigen::Vector2d(qd) + d->gravity;
+      return;
+    }
   }
-  return Eigen::VectorXd::Zero(q.size());
+  out.setZero();
 }
 
 }  // namespace armstack::services

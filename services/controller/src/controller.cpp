@@ -43,6 +43,7 @@ Controller::Controller(const runtime::ServiceContext& context)
     log_row_.resize(joints_.size());
     log_->info("logging every tick to {}", context.control_log);
   }
+  load_torques_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()));
   if (load_model_) {
     log_->info("feeding the arm's gravity and inertia forward (model scale {})",
                robot_.proto.load().controller_model_scale());
@@ -236,8 +237,8 @@ void Controller::step(Clock::time_point now, int64_t tick_ns) {
     reference_.acceleration = Eigen::VectorXd::Zero(dof);
   }
   if (load_model_) {
-    load_torques_ =
-        load_model_->torques(reference_.position, reference_.velocity, reference_.acceleration);
+    load_model_->torques(reference_.position, reference_.velocity, reference_.acceleration,
+                         load_torques_);
   }
   for (size_t k = 0; k < joints_.size(); ++k) {
     const uint32_t j = joints_[k];

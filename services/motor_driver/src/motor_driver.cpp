@@ -27,7 +27,7 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
   const bool has_load = !std::holds_alternative<plant::NoLoad>(load);
   const bool all_joints = context.joints.size() == robot_.joint_count();
   const auto n = static_cast<Eigen::Index>(robot_.joint_count());
-  command_ = q_ = qd_ = previous_velocities_ = Eigen::VectorXd::Zero(n);
+  command_ = q_ = qd_ = held_ = qdd_others_ = previous_velocities_ = Eigen::VectorXd::Zero(n);
   std::vector<plant::DriveParams> drives;
   for (uint32_t j = 0; j < robot_.joint_count(); ++j) {
     drives.push_back(config::drive_params(robot_.proto.joints(static_cast<int>(j))));
@@ -105,6 +105,8 @@ void MotorDriver::step_separately(double dt) {
     others_->update();
     q_ = others_->positions();
     qd_ = others_->velocities();
+    // The others' accelerations, once per tick for every joint served here.
+    qdd_others_ = (qd_ - previous_velocities_) / dt;
   }
   for (Joint& joint : joints_) {
     if (joint.braked) {
@@ -113,8 +115,7 @@ void MotorDriver::step_separately(double dt) {
     }
     double load = 0.0;
     if (joint.load) {
-      const Eigen::VectorXd qdd_others = (qd_ - previous_velocities_) / dt;
-      const auto torque = joint.load->load_torque(q_, qd_, qdd_others, joint.drive,
+      const auto torque = joint.load->load_torque(q_, qd_, qdd_others_, joint.drive,
                                                   joint.torque_command, plant::CommandMode::torque);
       if (torque) {
         load = *torque;

@@ -19,10 +19,11 @@ class ArmLoad {
  public:
   // None when the config has no load.
   static std::optional<ArmLoad> from_config(const config::RobotConfig& robot, double model_scale);
-  // Joint-side torques the load needs at (q, qd, qdd), N m; zero where the
-  // model has no solution (a five-bar at a singular pose).
-  [[nodiscard]] Eigen::VectorXd torques(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
-                                        const Eigen::VectorXd& qdd) const;
+  // Joint-side torques the load needs at (q, qd, qdd), N m, into `out`
+  // (sized once by the caller: this runs every control tick and must not
+  // allocate); zero where the model has no solution (a singular five-bar).
+  void torques(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+               Eigen::VectorXd& out) const;
 
  private:
   explicit ArmLoad(plant::LoadModel model) : model_(std::move(model)) {}

@@ -52,10 +52,11 @@ class MotorDriver final : public runtime::Service {
   std::vector<int> slot_of_joint_;  // robot joint index -> entry in joints_, -1 when not ours
   runtime::RealtimeMode realtime_;
   std::chrono::steady_clock::duration command_timeout_;
-  std::optional<plant::ArmPlant> plant_;     // every joint here
-  std::optional<JointStateCache> others_;    // some joints here, with a load
-  Eigen::VectorXd previous_velocities_;      // of the others, for their accelerations
-  Eigen::VectorXd command_, q_, qd_, held_;  // workspace, one entry per robot joint
+  std::optional<plant::ArmPlant> plant_;   // every joint here
+  std::optional<JointStateCache> others_;  // some joints here, with a load
+  Eigen::VectorXd previous_velocities_;    // of the others, for their accelerations
+  // Workspace, one entry per robot joint, sized once (no allocation per tick).
+  Eigen::VectorXd command_, q_, qd_, held_, qdd_others_;
   bool load_error_logged_ = false;
 };
 
