@@ -13,6 +13,25 @@
 
 namespace armstack::dyntype {
 
+std::optional<Encapsulation> plain_encapsulation(unsigned id) {
+  switch (id) {
+    case 0x0000:  // CDR_BE, CDR_LE (XCDR1)
+    case 0x0001:
+      return Encapsulation{false, (id & 1u) != 0};
+    case 0x0006:  // CDR2_BE/LE, D_CDR2_BE/LE, and Cyclone's 0x10.. variants
+    case 0x0007:
+    case 0x0008:
+    case 0x0009:
+    case 0x0010:
+    case 0x0011:
+    case 0x0014:
+    case 0x0015:
+      return Encapsulation{true, (id & 1u) != 0};
+    default:
+      return std::nullopt;
+  }
+}
+
 namespace {
 
 constexpr int kMaxDepth = 100;
@@ -225,21 +244,14 @@ class Decoder {
           "a sample of " + std::to_string(size_) + " bytes has no 4-byte encapsulation header");
     }
     const unsigned id = (unsigned{d_[0]} << 8) | d_[1];
+    if (const auto e = plain_encapsulation(id)) {
+      v2_ = e->xcdr2;
+      swap_ = e->little_endian != (std::endian::native == std::endian::little);
+      pos_ = 4;
+      value(root);
+      return;
+    }
     switch (id) {
-      case 0x0000:
-      case 0x0001:
-        v2_ = false;
-        break;
-      case 0x0006:
-      case 0x0007:
-      case 0x0008:
-      case 0x0009:
-      case 0x0010:
-      case 0x0011:
-      case 0x0014:
-      case 0x0015:
-        v2_ = true;
-        break;
       case 0x0002:
       case 0x0003:
       case 0x000a:
@@ -253,10 +265,6 @@ class Decoder {
         throw DecodeError(0, "", std::string("unknown encapsulation 0x") + buf);
       }
     }
-    const bool big = (id & 1u) == 0;
-    swap_ = big != (std::endian::native == std::endian::big);
-    pos_ = 4;
-    value(root);
   }
 
  private:

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "armstack/dyntype/cdr.hpp"
 #include "armstack/dyntype/error.hpp"
 
 namespace armstack::recording {
@@ -103,26 +104,10 @@ std::optional<StampLayout> stamp_layout(const dyntype::TypeLibrary& library) {
 
 std::optional<uint64_t> read_seq(std::span<const uint8_t> prefix, const StampLayout& layout) {
   if (prefix.size() < 4) return std::nullopt;
-  const unsigned id = (unsigned{prefix[0]} << 8) | prefix[1];
-  const bool little = (id & 1u) != 0;
-  bool xcdr2 = false;
-  switch (id) {
-    case 0x0000:
-    case 0x0001:
-      break;
-    case 0x0006:
-    case 0x0007:
-    case 0x0008:
-    case 0x0009:
-    case 0x0010:
-    case 0x0011:
-    case 0x0014:
-    case 0x0015:
-      xcdr2 = true;
-      break;
-    default:
-      return std::nullopt;
-  }
+  const auto encapsulation = dyntype::plain_encapsulation((unsigned{prefix[0]} << 8) | prefix[1]);
+  if (!encapsulation) return std::nullopt;
+  const bool little = encapsulation->little_endian;
+  const bool xcdr2 = encapsulation->xcdr2;
   size_t off = 4;
   if (xcdr2 && layout.top_appendable) off += 4;
   if (xcdr2 && layout.stamp_appendable) off += 4;

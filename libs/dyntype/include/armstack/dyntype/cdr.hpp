@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -21,6 +22,15 @@ namespace armstack::dyntype {
 // "positions[0]", "m[1][2]", values as text (booleans true/false, enums by
 // name, floats in the shortest form that reads back exactly: nan, inf, -inf).
 // Empty sequences give no columns.
+// What a serialized sample's 2-byte encapsulation id says: the CDR version
+// and byte order of a representation the Codec reads (plain and delimited
+// XCDR1/XCDR2); nullopt for parameter lists (@mutable) and unknown ids.
+struct Encapsulation {
+  bool xcdr2 = false;
+  bool little_endian = true;
+};
+std::optional<Encapsulation> plain_encapsulation(unsigned id);
+
 struct FlatRow {
   std::vector<std::string> columns;
   std::vector<std::string> values;
