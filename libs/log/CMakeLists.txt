@@ -1,11 +1,14 @@
 # armstack::log — MCAP writer, reader and recoverer (MCAP specification,
-# foxglove/mcap docs/specification). Pure: no DDS, no spdlog; only libzstd
-# for chunk compression. CRC32 is implemented here, so no zlib.
+# foxglove/mcap docs/specification). Pure: no DDS, no spdlog; libzstd for
+# chunk compression and ISA-L (libisal) for the CRC-32 every byte goes through.
 find_package(PkgConfig REQUIRED)
 if(NOT TARGET PkgConfig::ZSTD)
   # GLOBAL: the static library's link interface names this target, and it is
   # linked from other directories (tests, tools).
   pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)
+endif()
+if(NOT TARGET PkgConfig::ISAL)
+  pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET GLOBAL libisal)
 endif()
 
 armstack_add_library(NAME log
@@ -18,6 +21,6 @@ armstack_add_library(NAME log
     src/mcap_reader.cpp
     src/mcap_writer.cpp
     src/recover.cpp
-  PRIVATE_DEPS PkgConfig::ZSTD)
+  PRIVATE_DEPS PkgConfig::ZSTD PkgConfig::ISAL)
 # Header.library defaults to "armstack <version>".
 target_compile_definitions(armstack_log PRIVATE ARMSTACK_LOG_VERSION="${PROJECT_VERSION}")

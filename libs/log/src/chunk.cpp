@@ -73,14 +73,18 @@ ZstdCompressor::~ZstdCompressor() {
   ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(ctx_));
 }
 
-void ZstdCompressor::compress(std::span<const std::byte> in, int level, Bytes& out) {
-  out.resize(ZSTD_compressBound(in.size()));
+std::span<const std::byte> ZstdCompressor::compress(std::span<const std::byte> in, int level,
+                                                    Bytes& out) {
+  // Grown, never shrunk: resizing down to the result and back up to the
+  // bound would zero-fill a chunk's worth of bytes for every chunk.
+  const std::size_t bound = ZSTD_compressBound(in.size());
+  if (out.size() < bound) out.resize(bound);
   const std::size_t n = ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(ctx_), out.data(), out.size(),
                                           in.data(), in.size(), level);
   if (ZSTD_isError(n) != 0U) {
     throw LogError(ErrorKind::io, std::string("zstd compression failed: ") + ZSTD_getErrorName(n));
   }
-  out.resize(n);
+  return std::span<const std::byte>(out).first(n);
 }
 
 void decode_chunk(const ChunkRecord& chunk, std::uint64_t chunk_offset, const std::string& name,

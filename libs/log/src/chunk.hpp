@@ -30,7 +30,8 @@ class ZstdCompressor {
   ~ZstdCompressor();
   ZstdCompressor(const ZstdCompressor&) = delete;
   ZstdCompressor& operator=(const ZstdCompressor&) = delete;
-  void compress(std::span<const std::byte> in, int level, Bytes& out);
+  // Compresses into `out` (reused as the buffer) and returns the frame in it.
+  std::span<const std::byte> compress(std::span<const std::byte> in, int level, Bytes& out);
 
  private:
   void* ctx_;

@@ -168,7 +168,7 @@ void append_message(Bytes& b, std::uint16_t channel_id, std::uint32_t sequence,
   end_record(b, at);
 }
 
-void append_chunk(Bytes& b, const ChunkRecord& c) {
+void append_chunk_head(Bytes& b, const ChunkRecord& c) {
   const auto at = begin_record(b, Opcode::chunk);
   put_u64(b, c.message_start_time);
   put_u64(b, c.message_end_time);
@@ -176,8 +176,8 @@ void append_chunk(Bytes& b, const ChunkRecord& c) {
   put_u32(b, c.uncompressed_crc);
   put_string(b, c.compression);
   put_u64(b, c.records.size());  // uint64 length-prefixed Bytes
-  put_raw(b, c.records);
   end_record(b, at);
+  patch_u64(b, at, b.size() - at - 8 + c.records.size());  // the records follow
 }
 
 void append_message_index(Bytes& b, std::uint16_t channel_id, const IndexEntries& entries) {

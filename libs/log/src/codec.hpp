@@ -65,7 +65,9 @@ void append_channel(Bytes& b, const Channel& c);
 void append_message(Bytes& b, std::uint16_t channel_id, std::uint32_t sequence,
                     std::uint64_t log_time, std::uint64_t publish_time,
                     std::span<const std::byte> data);
-void append_chunk(Bytes& b, const ChunkRecord& c);
+// The Chunk record up to its records, with the length counting them: the
+// caller writes c.records right after (they are most of the bytes; no copy).
+void append_chunk_head(Bytes& b, const ChunkRecord& c);
 void append_message_index(Bytes& b, std::uint16_t channel_id, const IndexEntries& entries);
 void append_chunk_index(Bytes& b, const ChunkIndex& c);
 void append_statistics(Bytes& b, const Statistics& s);

@@ -60,18 +60,21 @@ void FileWriter::write_chunk(const ChunkRecord& chunk,
   if (chunk_indexes_.size() >= std::numeric_limits<std::uint32_t>::max()) {
     throw LogError(ErrorKind::usage, sink_->name() + ": too many chunks (u32 count)");
   }
-  scratch_.clear();
-  append_chunk(scratch_, chunk);
   ChunkIndex ci;
   ci.message_start_time = chunk.message_start_time;
   ci.message_end_time = chunk.message_end_time;
   ci.chunk_start_offset = offset_;
-  ci.chunk_length = scratch_.size();
+  scratch_.clear();
+  append_chunk_head(scratch_, chunk);
+  emit(scratch_);
+  emit(chunk.records);
+  ci.chunk_length = offset_ - ci.chunk_start_offset;
+  scratch_.clear();
   for (const auto& [channel_id, entries] : index) {
     ci.message_index_offsets[channel_id] = offset_ + scratch_.size();
     append_message_index(scratch_, channel_id, entries);
   }
-  ci.message_index_length = scratch_.size() - ci.chunk_length;
+  ci.message_index_length = scratch_.size();
   ci.compression = chunk.compression;
   ci.compressed_size = chunk.records.size();
   ci.uncompressed_size = chunk.uncompressed_size;

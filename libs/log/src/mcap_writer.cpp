@@ -93,9 +93,8 @@ struct McapWriter::Impl {
     k.uncompressed_size = chunk.size();
     k.uncompressed_crc = crc32(chunk);
     if (options.compression == Compression::zstd) {
-      zstd->compress(chunk, options.zstd_level, compressed);
+      k.records = zstd->compress(chunk, options.zstd_level, compressed);
       k.compression = "zstd";
-      k.records = compressed;
     } else {
       k.records = chunk;
     }

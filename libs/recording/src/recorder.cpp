@@ -2,6 +2,8 @@
 
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -58,7 +60,8 @@ struct Recorder::Impl {
     std::optional<StampLayout> stamp;
     dds_entity_t topic = 0;
     dds_entity_t reader = 0;
-    uint32_t sequence = 0;  // writer thread only
+    uint32_t sequence = 0;         // writer thread only
+    uint64_t written_pending = 0;  // writer thread only: written, not yet in `written`
     // Guarded by stats_mutex.
     uint64_t received = 0;
     uint64_t written = 0;
@@ -104,6 +107,15 @@ struct Recorder::Impl {
   std::condition_variable queue_cv;
   std::vector<Item> queue;
   uint64_t queued_bytes = 0;
+  // The writer thread takes the queue every kWriterPoll, or sooner once it
+  // is large: waking it for every batch a listener takes cost more context
+  // switches than writing (64 B samples arrive at ~250 kHz).
+  static constexpr auto kWriterPoll = std::chrono::milliseconds(5);
+  static constexpr size_t kWakeSamples = 256;
+  static constexpr uint64_t kWakeBytes = uint64_t{1} << 20;
+  bool queue_is_large() const {
+    return queue.size() >= kWakeSamples || queued_bytes >= kWakeBytes;
+  }
 
   // Writer thread state (files guarded by files_mutex for files()).
   mutable std::mutex files_mutex;
@@ -182,6 +194,10 @@ struct Recorder::Impl {
   }
 
   void write_loop() {
+    // Disk work yields to the receive path: a late write only grows the
+    // queue, a late receive can lose best-effort samples. Nice 5, not more,
+    // still gives it a quarter of a contended core.
+    (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 5);
     std::vector<Item> batch;
     std::vector<uint8_t> buffer;
     auto opened = std::chrono::steady_clock::now();
@@ -189,27 +205,45 @@ struct Recorder::Impl {
     for (;;) {
       {
         std::unique_lock lock(queue_mutex);
-        queue_cv.wait_for(lock, std::chrono::milliseconds(50),
-                          [&] { return !queue.empty() || stopping.load(); });
+        queue_cv.wait_for(lock, kWriterPoll, [&] { return queue_is_large() || stopping.load(); });
         batch.swap(queue);
         queued_bytes = 0;
       }
+      uint64_t written = 0;
       for (const Item& item : batch) {
-        buffer.resize(item.size);
-        ddsi_serdata_to_ser(item.data, 0, item.size, buffer.data());
-        ddsi_serdata_unref(item.data);
+        // Straight from Cyclone's buffer: a default serdata is one
+        // contiguous CDR block, so this is a pointer, not a copy.
+        ddsrt_iovec_t iov{};
+        ddsi_serdata* ref = ddsi_serdata_to_ser_ref(item.data, 0, item.size, &iov);
         bool ok = false;
         if (!writer_failed) {
           try {
-            writer.write_message(channel_for(*item.topic), ++item.topic->sequence, item.log_time,
-                                 item.publish_time, std::span<const uint8_t>(buffer));
+            writer.write_message(
+                channel_for(*item.topic), ++item.topic->sequence, item.log_time,
+                item.publish_time,
+                std::span<const uint8_t>(static_cast<const uint8_t*>(iov.iov_base), iov.iov_len));
             ok = true;
           } catch (const log::LogError&) {
             writer_failed = true;
           }
         }
+        ddsi_serdata_to_ser_unref(ref, &iov);
+        ddsi_serdata_unref(item.data);
+        if (ok) {
+          ++written;
+          ++item.topic->written_pending;
+        } else {
+          std::lock_guard lock(stats_mutex);
+          ++item.topic->disk_errors;
+        }
+      }
+      if (written > 0) {
+        // One lock per batch, not per message.
         std::lock_guard lock(stats_mutex);
-        (ok ? item.topic->written : item.topic->disk_errors) += 1;
+        for (const Item& item : batch) {
+          item.topic->written += item.topic->written_pending;
+          item.topic->written_pending = 0;
+        }
       }
       const bool drained = batch.empty();
       batch.clear();
@@ -281,8 +315,10 @@ struct Recorder::Impl {
         }
       }
       uint64_t dropped = 0;
+      bool wake = false;
       {
         std::lock_guard lock(queue_mutex);
+        const bool was_large = queue_is_large();
         for (uint32_t i = 0; i < count; ++i) {
           if (queue.size() >= options.queue_max_samples ||
               queued_bytes + items[i].size > options.queue_max_bytes) {
@@ -293,8 +329,9 @@ struct Recorder::Impl {
           queued_bytes += items[i].size;
           queue.push_back(items[i]);
         }
+        wake = !was_large && queue_is_large();
       }
-      queue_cv.notify_one();
+      if (wake) queue_cv.notify_one();
       if (dropped > 0) {
         std::lock_guard lock(stats_mutex);
         t.queue_dropped += dropped;

@@ -1,7 +1,7 @@
 #pragma once
 // CRC-32 as MCAP uses it: the zlib/PNG/Ethernet CRC (reflected polynomial
-// 0xEDB88320, initial value and final xor 0xFFFFFFFF). Written here so the
-// library needs no zlib; crc32("123456789") == 0xCBF43926.
+// 0xEDB88320, initial value and final xor 0xFFFFFFFF), computed by ISA-L;
+// crc32("123456789") == 0xCBF43926.
 
 #include <cstddef>
 #include <cstdint>
