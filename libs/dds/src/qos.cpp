@@ -108,11 +108,12 @@ Qos::Qos(const QosProfile& p, EndpointKind kind) : qos_(dds_create_qos()) {
   dds_qset_durability(qos_, p.durability == Durability::transient_local
                                 ? DDS_DURABILITY_TRANSIENT_LOCAL
                                 : DDS_DURABILITY_VOLATILE);
-  dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, p.history_depth);
+  const dds_history_kind_t history = p.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST;
+  dds_qset_history(qos_, history, p.keep_all ? 0 : p.history_depth);
   if (p.durability == Durability::transient_local && kind == EndpointKind::writer) {
     // What a late joiner gets is the durability service's history, which
     // defaults to 1 sample per instance, not the writer's history depth.
-    dds_qset_durability_service(qos_, 0, DDS_HISTORY_KEEP_LAST, p.history_depth,
+    dds_qset_durability_service(qos_, 0, history, p.keep_all ? 0 : p.history_depth,
                                 DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   }
   // A reader requesting a shorter deadline or liveliness lease than the

@@ -62,10 +62,13 @@ dds::QosProfile qos_from_metadata(const log::StringMap& metadata) {
   }
   if (auto v = get(metadata, "dds.history_depth")) {
     const int64_t depth = parse_int("dds.history_depth", *v);
-    if (depth < 1 || depth > std::numeric_limits<int32_t>::max()) {
-      throw std::invalid_argument("channel metadata dds.history_depth out of range: " + *v);
+    if (depth < 0 || depth > std::numeric_limits<int32_t>::max()) {
+      throw std::invalid_argument("channel metadata dds.history_depth out of range: " + *v +
+                                  " (0 = keep-all, else a keep-last depth)");
     }
-    p.history_depth = static_cast<int32_t>(depth);
+    // The recorder writes 0 for a keep-all writer.
+    p.keep_all = depth == 0;
+    if (depth > 0) p.history_depth = static_cast<int32_t>(depth);
   }
   if (auto v = get(metadata, "dds.deadline_ns")) {
     const int64_t ns = parse_int("dds.deadline_ns", *v);

@@ -6,6 +6,7 @@
 #include "armstack/dyntype/cdr.hpp"
 #include "armstack/dyntype/idl.hpp"
 #include "armstack/recording/endpoint.hpp"
+#include "armstack/replay/raw_writer.hpp"
 
 namespace armstack::recording {
 namespace {
@@ -109,6 +110,39 @@ TEST(ChannelMetadata, TheReplayContract) {
   ASSERT_TRUE(dds_qget_durability(r, &dur));
   EXPECT_EQ(dur, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_delete_qos(r);
+}
+
+// What the recorder writes, the replay reads back into the same writer QoS:
+// a keep-all writer is recorded with depth 0 and must replay as keep-all.
+TEST(ChannelMetadata, ReplayRecreatesKeepAllAndKeepLastWriters) {
+  for (const bool keep_all : {true, false}) {
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+    dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(q, keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, 64);
+    const WriterQos w = writer_qos_from(q);
+    dds_delete_qos(q);
+    const dds::QosProfile p = replay::qos_from_metadata(channel_metadata("T", w, false));
+    EXPECT_EQ(p.keep_all, keep_all);
+    const dds::Qos replayed(p, dds::EndpointKind::writer);
+    dds_history_kind_t kind{};
+    int32_t depth = 0;
+    ASSERT_TRUE(dds_qget_history(replayed.get(), &kind, &depth));
+    EXPECT_EQ(kind, keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST);
+    if (!keep_all) {
+      EXPECT_EQ(depth, 64);
+    }
+    dds_durability_kind_t dur{};
+    ASSERT_TRUE(dds_qget_durability(replayed.get(), &dur));
+    EXPECT_EQ(dur, DDS_DURABILITY_TRANSIENT_LOCAL);
+  }
+  try {
+    (void)replay::qos_from_metadata({{"dds.history_depth", "-1"}});
+    FAIL() << "a negative depth was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("dds.history_depth out of range: -1"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(TopicFilter, IncludeAndExclude) {

@@ -17,9 +17,12 @@ struct QosProfile {
   std::string name;
   Reliability reliability = Reliability::reliable;
   Durability durability = Durability::volatile_;
-  int32_t history_depth = 1;  // keep-last depth; never keep-all in a control loop
+  int32_t history_depth = 1;                                 // keep-last depth
   std::optional<std::chrono::nanoseconds> deadline;          // offered by writers only
   std::optional<std::chrono::nanoseconds> liveliness_lease;  // automatic liveliness
+  // Keep-all instead (history_depth ignored): none of the stack's profiles,
+  // never in a control loop; replay re-creates a recorded keep-all writer.
+  bool keep_all = false;
 };
 
 // The stack's profiles (DESIGN.md "Topics and QoS"):

@@ -40,8 +40,9 @@ namespace armstack::replay {
 
 // The writer QoS a recorded channel asks for (the contract's metadata keys
 // "dds.reliability", "dds.durability", "dds.history_depth", "dds.deadline_ns",
-// "dds.liveliness_lease_ns"); missing keys keep the defaults (reliable,
-// volatile, depth 1). Throws std::invalid_argument naming a bad value.
+// "dds.liveliness_lease_ns"; depth 0 = keep-all, as the recorder writes it);
+// missing keys keep the defaults (reliable, volatile, depth 1). Throws
+// std::invalid_argument naming a bad value.
 dds::QosProfile qos_from_metadata(const log::StringMap& metadata);
 // "dds.keyed" == "true".
 bool keyed_from_metadata(const log::StringMap& metadata);
