@@ -16,21 +16,37 @@
 // recorder, raw, …) --repeats times per size and the medians are compared:
 // on a shared 2-core machine one raw phase alone varies by 3x.
 //
+// Replay timing: a forked publisher (`--publish-paced DOMAIN SECONDS`) sends
+// one 64 B sample per millisecond, sleeping to absolute times, while a
+// Recorder records it; a forked replayer (`--replay FILE DOMAIN`, the
+// Replayer of libs/replay) then republishes the file into another domain and
+// a raw reader here timestamps each arrival. Error per consecutive pair of
+// samples = |arrival interval - recorded interval|. The peer, from the same
+// recording: |recorded interval - source-timestamp interval|, how much DDS
+// delivery from a live publisher to the recorder itself varies the spacing
+// on this machine (the replay adds its own sleeping on top).
+//
 // Usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D]
+//                     [--replay-seconds S] [--replay-spin-us N]
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -40,12 +56,14 @@
 #include "armstack/log/mcap_reader.hpp"
 #include "armstack/recording/endpoint.hpp"
 #include "armstack/recording/recorder.hpp"
+#include "armstack/replay/replayer.hpp"
 #include "bench.h"
 
 namespace {
 
 using namespace std::chrono_literals;
 constexpr const char* kTopic = "bench/record";
+constexpr const char* kPacedTopic = "bench/paced";
 
 dds_qos_t* bench_qos() {
   dds_qos_t* q = dds_create_qos();
@@ -61,6 +79,20 @@ double cpu_seconds() {
          static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
 }
 
+bool wait_matched(dds_entity_t writer) {
+  (void)dds_set_status_mask(writer, DDS_PUBLICATION_MATCHED_STATUS);
+  const auto wait_end = std::chrono::steady_clock::now() + 20s;
+  for (;;) {
+    dds_publication_matched_status_t st{};
+    (void)dds_get_publication_matched_status(writer, &st);
+    if (st.current_count > 0) break;
+    if (std::chrono::steady_clock::now() > wait_end) return false;
+    std::this_thread::sleep_for(1ms);
+  }
+  std::this_thread::sleep_for(100ms);  // let discovery settle both ways
+  return true;
+}
+
 int publish(uint32_t domain, uint32_t size, double seconds) {
   armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
   const dds_entity_t topic =
@@ -69,16 +101,7 @@ int publish(uint32_t domain, uint32_t size, double seconds) {
   const dds_entity_t writer = dds_create_writer(participant.handle(), topic, q, nullptr);
   dds_delete_qos(q);
   if (writer < 0) return 1;
-  (void)dds_set_status_mask(writer, DDS_PUBLICATION_MATCHED_STATUS);
-  const auto wait_end = std::chrono::steady_clock::now() + 20s;
-  for (;;) {
-    dds_publication_matched_status_t st{};
-    (void)dds_get_publication_matched_status(writer, &st);
-    if (st.current_count > 0) break;
-    if (std::chrono::steady_clock::now() > wait_end) return 2;
-    std::this_thread::sleep_for(1ms);
-  }
-  std::this_thread::sleep_for(100ms);  // let discovery settle both ways
+  if (!wait_matched(writer)) return 2;
   std::vector<uint8_t> bytes(size, 0x5a);
   armstack_BenchPayload sample{};
   sample.data._buffer = bytes.data();
@@ -96,6 +119,62 @@ int publish(uint32_t domain, uint32_t size, double seconds) {
   }
   (void)dds_wait_for_acks(writer, DDS_SECS(30));
   return 0;
+}
+
+// One sample per millisecond at absolute times, like the stack's 1 kHz streams.
+int publish_paced(uint32_t domain, double seconds) {
+  armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
+  const dds_entity_t topic = dds_create_topic(participant.handle(), &armstack_BenchPayload_desc,
+                                              kPacedTopic, nullptr, nullptr);
+  dds_qos_t* q = bench_qos();
+  const dds_entity_t writer = dds_create_writer(participant.handle(), topic, q, nullptr);
+  dds_delete_qos(q);
+  if (writer < 0) return 1;
+  if (!wait_matched(writer)) return 2;
+  std::vector<uint8_t> bytes(64, 0x5a);
+  armstack_BenchPayload sample{};
+  sample.data._buffer = bytes.data();
+  sample.data._length = sample.data._maximum = static_cast<uint32_t>(bytes.size());
+  sample.data._release = false;
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const auto count = static_cast<uint64_t>(seconds * 1000);
+  for (uint64_t seq = 1; seq <= count; ++seq) {
+    next.tv_nsec += 1'000'000;
+    if (next.tv_nsec >= 1'000'000'000) {
+      next.tv_nsec -= 1'000'000'000;
+      ++next.tv_sec;
+    }
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
+    }
+    sample.stamp.seq = seq;
+    sample.stamp.source_time_ns = dds_time();
+    if (dds_write(writer, &sample) != DDS_RETCODE_OK) return 3;
+  }
+  (void)dds_wait_for_acks(writer, DDS_SECS(10));
+  return 0;
+}
+
+int replay(const std::string& file, uint32_t domain, long spin_us) {
+  armstack::replay::ReplayOptions o;
+  o.file = file;
+  o.domain = domain;
+  if (spin_us >= 0) o.spin = std::chrono::microseconds(spin_us);
+  o.wait_for_readers = std::chrono::seconds(10);
+  armstack::replay::Replayer replayer(o);
+  return replayer.run() > 0 ? 0 : 1;
+}
+
+pid_t spawn(const char* self, std::vector<std::string> args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv{const_cast<char*>(self)};
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(self, argv.data());
+    _exit(127);
+  }
+  return pid;
 }
 
 pid_t spawn_publisher(const char* self, uint32_t domain, uint32_t size, double seconds) {
@@ -220,6 +299,117 @@ Result run_recorder(const char* self, uint32_t domain, uint32_t size, double sec
   return r;
 }
 
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+  return v[std::min(i, v.size() - 1)];
+}
+
+nlohmann::ordered_json error_json(const std::vector<double>& errors_us) {
+  return {{"intervals", errors_us.size()},
+          {"p50_us", percentile(errors_us, 0.5)},
+          {"p99_us", percentile(errors_us, 0.99)},
+          {"max_us", percentile(errors_us, 1.0)}};
+}
+
+// Arrival time of each seq on kPacedTopic.
+struct ArrivalReader {
+  std::mutex mutex;
+  std::map<uint64_t, int64_t> arrivals;
+  static void on_data(dds_entity_t reader, void* arg) {
+    auto* self = static_cast<ArrivalReader*>(arg);
+    ddsi_serdata* data[16];
+    dds_sample_info_t infos[16];
+    dds_return_t n;
+    while ((n = dds_takecdr(reader, data, 16, infos, DDS_ANY_STATE)) > 0) {
+      const int64_t now = dds_time();
+      for (dds_return_t i = 0; i < n; ++i) {
+        uint8_t prefix[armstack::recording::kSeqPrefixBytes];
+        const size_t len = std::min<size_t>(ddsi_serdata_size(data[i]), sizeof prefix);
+        ddsi_serdata_to_ser(data[i], 0, len, prefix);
+        if (infos[i].valid_data) {
+          if (auto seq = armstack::recording::read_seq({prefix, len}, {})) {
+            std::lock_guard lock(self->mutex);
+            self->arrivals.emplace(*seq, now);
+          }
+        }
+        ddsi_serdata_unref(data[i]);
+      }
+    }
+  }
+};
+
+nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, double seconds,
+                                         long spin_us, const std::string& file) {
+  {
+    armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
+    armstack::recording::RecorderOptions o;
+    o.output = file;
+    o.include = kPacedTopic;
+    armstack::recording::Recorder recorder(participant, o);
+    wait_child(spawn(self, {"--publish-paced", std::to_string(domain), std::to_string(seconds)}));
+    recorder.stop();
+  }
+  // Recorded log time of each seq.
+  struct Times {
+    uint64_t log_time, publish_time;
+  };
+  std::map<uint64_t, Times> recorded;
+  armstack::log::McapReader log(file);
+  log.for_each_message([&](const armstack::log::MessageView& m) {
+    const auto* p = reinterpret_cast<const uint8_t*>(m.data.data());
+    if (auto seq = armstack::recording::read_seq({p, m.data.size()}, {})) {
+      recorded.emplace(*seq, Times{m.log_time, m.publish_time});
+    }
+  });
+
+  const uint32_t target = domain + 1;
+  ArrivalReader rx;
+  {
+    armstack::dds::Participant participant(armstack::dds::DomainOptions{target, {}});
+    const dds_entity_t topic = dds_create_topic(participant.handle(), &armstack_BenchPayload_desc,
+                                                kPacedTopic, nullptr, nullptr);
+    dds_qos_t* q = bench_qos();
+    dds_listener_t* l = dds_create_listener(&rx);
+    dds_lset_data_available(l, &ArrivalReader::on_data);
+    const dds_entity_t reader = dds_create_reader(participant.handle(), topic, q, l);
+    dds_delete_listener(l);
+    dds_delete_qos(q);
+    wait_child(spawn(self, {"--replay", file, std::to_string(target), std::to_string(spin_us)}));
+    std::this_thread::sleep_for(100ms);
+    (void)dds_delete(reader);
+  }
+
+  std::vector<double> source_us, replay_us;
+  for (auto it = recorded.begin(); it != recorded.end(); ++it) {
+    const auto next = std::next(it);
+    if (next == recorded.end() || next->first != it->first + 1) continue;
+    const double recorded_ns = static_cast<double>(next->second.log_time - it->second.log_time);
+    const double published_ns =
+        static_cast<double>(next->second.publish_time - it->second.publish_time);
+    source_us.push_back(std::abs(recorded_ns - published_ns) * 1e-3);
+    std::lock_guard lock(rx.mutex);
+    const auto a = rx.arrivals.find(it->first), b = rx.arrivals.find(next->first);
+    if (a == rx.arrivals.end() || b == rx.arrivals.end()) continue;
+    replay_us.push_back(std::abs(static_cast<double>(b->second - a->second) - recorded_ns) * 1e-3);
+  }
+  nlohmann::ordered_json out;
+  out["spin_us"] = spin_us >= 0 ? spin_us
+                                : std::chrono::duration_cast<std::chrono::microseconds>(
+                                      armstack::replay::ReplayOptions{}.spin)
+                                      .count();
+  out["recorded"] = recorded.size();
+  out["replayed_received"] = rx.arrivals.size();
+  out["replay_error"] = error_json(replay_us);
+  out["source_pacing_error"] = error_json(source_us);
+  const double source_p99 = percentile(source_us, 0.99);
+  out["p99_ratio_to_source"] = source_p99 > 0 ? percentile(replay_us, 0.99) / source_p99 : 0;
+  out["goal_met"] = !replay_us.empty() && rx.arrivals.size() == recorded.size() &&
+                    percentile(replay_us, 0.99) < 200;
+  return out;
+}
+
 nlohmann::ordered_json to_json(const Result& r) {
   return {{"samples", r.samples}, {"samples_per_s", r.rate()},
           {"mb_per_s", r.mbps()}, {"cpu_percent", r.cpu_percent},
@@ -229,6 +419,12 @@ nlohmann::ordered_json to_json(const Result& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 4 && std::strcmp(argv[1], "--publish-paced") == 0) {
+    return publish_paced(static_cast<uint32_t>(std::stoul(argv[2])), std::stod(argv[3]));
+  }
+  if (argc == 5 && std::strcmp(argv[1], "--replay") == 0) {
+    return replay(argv[2], static_cast<uint32_t>(std::stoul(argv[3])), std::stol(argv[4]));
+  }
   if (argc == 5 && std::strcmp(argv[1], "--publish") == 0) {
     return publish(static_cast<uint32_t>(std::stoul(argv[2])),
                    static_cast<uint32_t>(std::stoul(argv[3])), std::stod(argv[4]));
@@ -237,6 +433,8 @@ int main(int argc, char** argv) {
   double seconds = 3.0;
   int repeats = 3;
   uint32_t domain = 231;
+  double replay_seconds = 5.0;
+  long replay_spin_us = -1;  // the Replayer's default
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json") {
@@ -247,8 +445,13 @@ int main(int argc, char** argv) {
       repeats = std::max(1, std::stoi(argv[++i]));
     } else if (a == "--domain" && i + 1 < argc) {
       domain = static_cast<uint32_t>(std::stoul(argv[++i]));
+    } else if (a == "--replay-seconds" && i + 1 < argc) {
+      replay_seconds = std::stod(argv[++i]);
+    } else if (a == "--replay-spin-us" && i + 1 < argc) {
+      replay_spin_us = std::stol(argv[++i]);
     } else {
-      std::cerr << "usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D]\n";
+      std::cerr << "usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D] "
+                   "[--replay-seconds S] [--replay-spin-us N]\n";
       return 2;
     }
   }
@@ -299,6 +502,19 @@ int main(int argc, char** argv) {
     }
   }
   out["sizes"] = sizes;
+  out["replay_timing"] = run_replay_timing(argv[0], domain, replay_seconds, replay_spin_us,
+                                           (dir / "replay_timing.mcap").string());
+  ok = ok && out["replay_timing"]["goal_met"].get<bool>();
+  if (!json) {
+    const auto& t = out["replay_timing"];
+    std::printf(
+        "replay timing (%s intervals): error p50 %.1f us p99 %.1f us max %.1f us | source pacing "
+        "p99 %.1f us | %s of %s received\n",
+        t["replay_error"]["intervals"].dump().c_str(), t["replay_error"]["p50_us"].get<double>(),
+        t["replay_error"]["p99_us"].get<double>(), t["replay_error"]["max_us"].get<double>(),
+        t["source_pacing_error"]["p99_us"].get<double>(), t["replayed_received"].dump().c_str(),
+        t["recorded"].dump().c_str());
+  }
   out["goal_met"] = ok;
   if (json) std::cout << out.dump() << "\n";
   return 0;

@@ -77,7 +77,8 @@ TEST_F(Replay, ByteIdenticalInOrderWithSourceTimestampsAndRecordedTiming) {
       dds::check(dds_create_reader(rx.participant().handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION,
                                    nullptr, nullptr),
                  "DCPSPublication reader"));
-  const auto result = replay({}, target.id());
+  // With the busy-wait before each message, so that path is covered too.
+  const auto result = replay({"--spin-us", "100"}, target.id());
   ASSERT_EQ(result.exit_code, 0) << result.err;
   ASSERT_TRUE(rx.wait_for(log_.messages.size(), 10s))
       << rx.total() << " of " << log_.messages.size() << "\n"

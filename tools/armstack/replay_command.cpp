@@ -95,7 +95,13 @@ Run add_replay_command(CLI::App& app) {
   app.add_option("--wait", *wait_s, "wait up to S seconds for readers before starting")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--paused", options->start_paused, "start paused (step with 's' on a terminal)");
-  return [options, remaps, dds_config, wait_s]() -> int {
+  auto spin_us = std::make_shared<double>(0.0);
+  app.add_option("--spin-us", *spin_us,
+                 "busy-wait the last N us before each message instead of sleeping (CPU for "
+                 "timing on a host with late wake-ups; default 0)")
+      ->check(CLI::Range(0.0, 10000.0));
+  return [options, remaps, dds_config, wait_s, spin_us]() -> int {
+    options->spin = std::chrono::nanoseconds(static_cast<int64_t>(*spin_us * 1e3));
     for (const std::string& r : *remaps) options->remaps.push_back(replay::parse_remap(r));
     if (!dds_config->empty()) {
       std::ifstream in(*dds_config);

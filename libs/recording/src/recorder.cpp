@@ -113,9 +113,7 @@ struct Recorder::Impl {
   static constexpr auto kWriterPoll = std::chrono::milliseconds(5);
   static constexpr size_t kWakeSamples = 256;
   static constexpr uint64_t kWakeBytes = uint64_t{1} << 20;
-  bool queue_is_large() const {
-    return queue.size() >= kWakeSamples || queued_bytes >= kWakeBytes;
-  }
+  bool queue_is_large() const { return queue.size() >= kWakeSamples || queued_bytes >= kWakeBytes; }
 
   // Writer thread state (files guarded by files_mutex for files()).
   mutable std::mutex files_mutex;
@@ -219,8 +217,7 @@ struct Recorder::Impl {
         if (!writer_failed) {
           try {
             writer.write_message(
-                channel_for(*item.topic), ++item.topic->sequence, item.log_time,
-                item.publish_time,
+                channel_for(*item.topic), ++item.topic->sequence, item.log_time, item.publish_time,
                 std::span<const uint8_t>(static_cast<const uint8_t*>(iov.iov_base), iov.iov_len));
             ok = true;
           } catch (const log::LogError&) {

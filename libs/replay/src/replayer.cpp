@@ -1,5 +1,7 @@
 #include "armstack/replay/replayer.hpp"
 
+#include <sys/prctl.h>
+
 #include <cmath>
 #include <map>
 #include <regex>
@@ -231,8 +233,22 @@ struct Replayer::Impl {
             continue;
           }
           const auto target = at();
-          if (Clock::now() >= target) break;
-          cv.wait_until(lock, target);
+          const auto now = Clock::now();
+          if (now >= target) break;
+          if (target - now > options.spin) {
+            cv.wait_until(lock, target - options.spin);
+            continue;
+          }
+          // The last stretch busy-waits: waking from a sleep is late by
+          // tens of microseconds here, more under load. Unlocked, so a
+          // pause or stop still gets in; the loop re-checks both.
+          lock.unlock();
+          while (Clock::now() < target) {
+#if defined(__x86_64__) || defined(__i386__)
+            __builtin_ia32_pause();
+#endif
+          }
+          lock.lock();
         }
       }
       it->second->write(m.data, static_cast<int64_t>(m.publish_time));
@@ -248,6 +264,15 @@ Replayer::~Replayer() = default;
 
 uint64_t Replayer::run() {
   Impl& d = *impl_;
+  // Sleeps end on time, not up to the default 50 us timer slack later.
+  const int slack = prctl(PR_GET_TIMERSLACK, 0, 0, 0, 0);
+  (void)prctl(PR_SET_TIMERSLACK, 1, 0, 0, 0);
+  struct RestoreSlack {
+    int ns;
+    ~RestoreSlack() {
+      if (ns > 0) (void)prctl(PR_SET_TIMERSLACK, static_cast<unsigned long>(ns), 0, 0, 0);
+    }
+  } restore{slack};
   d.wait_for_readers();
   uint64_t total = 0;
   for (uint32_t pass = 1;; ++pass) {

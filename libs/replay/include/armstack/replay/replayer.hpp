@@ -9,6 +9,8 @@
 // (absolute-time sleeping, so errors do not accumulate). Each sample keeps
 // its recorded bytes and gets its publish_time as source timestamp.
 //
+// run() sets its thread's timer slack to 1 ns while it runs.
+//
 // Control: run() blocks; pause(), resume(), toggle_pause(), step() and
 // stop() may be called from any other thread (a key handler, a signal
 // watcher). While paused the clock is held: resuming continues with the
@@ -55,6 +57,10 @@ struct ReplayOptions {
   std::chrono::nanoseconds drain = std::chrono::seconds(2);
   // Start paused (the CLI's step-through mode).
   bool start_paused = false;
+  // Sleep until this long before a message is due, then busy-wait, for a
+  // host whose wake-ups are late. Costs up to `spin` of CPU per message; on
+  // the 2-core VM bench_record ran on it moved only the median (README).
+  std::chrono::nanoseconds spin{0};
 };
 
 struct ReplayProgress {
