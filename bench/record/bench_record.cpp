@@ -27,7 +27,7 @@
 // on this machine (the replay adds its own sleeping on top).
 //
 // Usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D]
-//                     [--replay-seconds S] [--replay-spin-us N]
+//                     [--replay-seconds S] [--replay-spin-us N] [--sizes B,B,...]
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 #include <sys/resource.h>
@@ -48,6 +48,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -435,6 +436,7 @@ int main(int argc, char** argv) {
   uint32_t domain = 231;
   double replay_seconds = 5.0;
   long replay_spin_us = -1;  // the Replayer's default
+  std::vector<uint32_t> sizes_to_run{64u, 1024u, 16384u};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json") {
@@ -447,11 +449,17 @@ int main(int argc, char** argv) {
       domain = static_cast<uint32_t>(std::stoul(argv[++i]));
     } else if (a == "--replay-seconds" && i + 1 < argc) {
       replay_seconds = std::stod(argv[++i]);
+    } else if (a == "--sizes" && i + 1 < argc) {
+      sizes_to_run.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string item; std::getline(list, item, ',');) {
+        sizes_to_run.push_back(static_cast<uint32_t>(std::stoul(item)));
+      }
     } else if (a == "--replay-spin-us" && i + 1 < argc) {
       replay_spin_us = std::stol(argv[++i]);
     } else {
       std::cerr << "usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D] "
-                   "[--replay-seconds S] [--replay-spin-us N]\n";
+                   "[--replay-seconds S] [--replay-spin-us N] [--sizes 64,1024,16384]\n";
       return 2;
     }
   }
@@ -463,7 +471,7 @@ int main(int argc, char** argv) {
   out["repeats"] = repeats;
   nlohmann::ordered_json sizes = nlohmann::ordered_json::array();
   bool ok = true;
-  for (uint32_t size : {64u, 1024u, 16384u}) {
+  for (uint32_t size : sizes_to_run) {
     std::vector<Result> raws, recs;
     nlohmann::ordered_json runs = nlohmann::ordered_json::array();
     for (int k = 0; k < repeats; ++k) {
