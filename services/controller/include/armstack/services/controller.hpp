@@ -9,6 +9,7 @@
 
 #include "armstack/control/joint_controller.hpp"
 #include "armstack/runtime/health.hpp"
+#include "armstack/runtime/pi_mutex.hpp"
 #include "armstack/runtime/service.hpp"
 #include "armstack/services/arm_load.hpp"
 #include "armstack/services/control_log.hpp"
@@ -56,7 +57,9 @@ class Controller final : public runtime::Service {
   void check_trajectory_source();
 
   // The loop thread and the trajectory listener share everything below.
-  std::mutex mutex_;
+  // Priority inheritance: the listener holding it runs at the loop's
+  // SCHED_FIFO priority while the loop waits.
+  runtime::PiMutex mutex_;
   const config::RobotConfig& robot_;
   std::shared_ptr<spdlog::logger> log_;
   std::vector<uint32_t> joints_;
