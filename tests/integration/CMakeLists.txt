@@ -26,7 +26,8 @@ add_dependencies(test_integration_recording armstack armstack_planner armstack_i
   armstack_controller armstack_motor_driver armstack_gripper)
 
 armstack_add_gtest(NAME test_integration_replay SOURCES test_replay.cpp replay_fixture.cpp
-  DEPS armstack::test_support armstack::log armstack::dyntype nlohmann_json::nlohmann_json
+  DEPS armstack::test_support armstack::log armstack::dyntype armstack::replay
+  nlohmann_json::nlohmann_json
   LABELS integration TIMEOUT 180)
 add_dependencies(test_integration_replay armstack dyntype_publisher)
 

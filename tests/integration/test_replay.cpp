@@ -1,5 +1,9 @@
 // armstack replay: a log made from real samples of several topics, replayed
 // by the CLI into a fresh domain and received with the compiled types.
+#include <dds/ddsi/ddsi_serdata.h>
+#include <dds/ddsi/ddsi_sertype.h>
+#include <dds/ddsi/ddsi_typelib.h>
+#include <dds/ddsrt/heap.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "armstack/replay/raw_writer.hpp"
 #include "armstack/testing/process.hpp"
 #include "armstack/testing/test_domain.hpp"
 #include "replay_fixture.hpp"
@@ -269,6 +274,53 @@ TEST(TopicCommands, ListEchoHzOfALivePublisher) {
   EXPECT_GT(stats["min_s"].get<double>(), 0.0);
   EXPECT_GE(stats["max_s"].get<double>(), stats["min_s"].get<double>());
   publisher.stop();
+}
+
+// Two channels giving one type name different type information (two
+// versions of a type) must not share a sertype (Cyclone reuses an equal one
+// for a new topic): each writer keeps and announces its own.
+TEST(RawWriter, OneTypeNameWithTwoTypeInformationsKeepsEach) {
+  testing::TestDomain domain;
+  dds::Participant participant(dds::DomainOptions{domain.id(), {}});
+  const auto blob = [](const dds_topic_descriptor_t& d, bool mapping) {
+    const auto& b = mapping ? d.type_mapping : d.type_information;
+    return std::vector<uint8_t>(b.data, b.data + b.sz);
+  };
+  const auto options = [&](const std::string& topic, const dds_topic_descriptor_t* d) {
+    replay::RawWriterOptions o;
+    o.topic = topic;
+    o.type_name = "armstack::Versioned";
+    if (d != nullptr) {
+      o.type_information = blob(*d, false);
+      o.type_mapping = blob(*d, true);
+    }
+    return o;
+  };
+  const replay::RawWriter a(participant.handle(), options("versions/a", &armstack_JointState_desc));
+  const replay::RawWriter b(participant.handle(), options("versions/b", &armstack_GoalStatus_desc));
+  const replay::RawWriter a2(participant.handle(),
+                             options("versions/a2", &armstack_JointState_desc));
+  const replay::RawWriter none(participant.handle(), options("versions/none", nullptr));
+  EXPECT_NE(a.sertype(), b.sertype());
+  EXPECT_NE(a.sertype(), none.sertype());
+  EXPECT_EQ(a.sertype(), a2.sertype()) << "equal type information should share one sertype";
+
+  const auto announces = [&](const replay::RawWriter& w, const dds_topic_descriptor_t& d) {
+    ddsi_sertype_cdr_data_t ser{d.type_information.sz,
+                                const_cast<unsigned char*>(d.type_information.data)};
+    ddsi_typeinfo_t* want = ddsi_typeinfo_deser(&ser);
+    ddsi_typeinfo_t* got = ddsi_sertype_typeinfo(w.sertype());
+    const bool equal = got != nullptr && ddsi_typeinfo_equal(got, want, DDSI_TYPE_IGNORE_DEPS);
+    for (ddsi_typeinfo_t* t : {want, got}) {
+      if (t == nullptr) continue;
+      ddsi_typeinfo_fini(t);
+      ddsrt_free(t);
+    }
+    return equal;
+  };
+  EXPECT_TRUE(announces(a, armstack_JointState_desc));
+  EXPECT_TRUE(announces(b, armstack_GoalStatus_desc));
+  EXPECT_EQ(ddsi_sertype_typeinfo(none.sertype()), nullptr);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "armstack/dds/error.hpp"
 #include "armstack/dyntype/cdr.hpp"
 #include "armstack/dyntype/error.hpp"
+#include "armstack/dyntype/idl.hpp"
 
 namespace armstack::replay {
 
@@ -148,6 +149,7 @@ KeyExtractor::KeyExtractor(const dyntype::TypeLibrary& library) {
   }
   if (impl->keys.empty()) throw dyntype::Error(library.top_level + " has no @key member");
   md5_ = max_size > 16;
+  idl_ = dyntype::to_idl(library);
   impl_ = std::move(impl);
 }
 
@@ -204,6 +206,11 @@ struct RawSertype {
   std::optional<KeyExtractor> key;
   std::vector<uint8_t> type_information, type_mapping;  // empty: none announced
 };
+
+bool same_key(const std::optional<KeyExtractor>& a, const std::optional<KeyExtractor>& b) {
+  if (a.has_value() != b.has_value()) return false;
+  return !a || a->type_idl() == b->type_idl();
+}
 
 struct RawSerdata {
   ddsi_serdata c;              // first: Cyclone casts between the two
@@ -375,12 +382,18 @@ ddsi_typeid_t* st_type_id(const ddsi_sertype* t, ddsi_typeid_kind_t kind) {
   return id;
 }
 
-// Name, keyedness and ops are compared by Cyclone already.
-bool st_equal(const ddsi_sertype*, const ddsi_sertype*) {
-  return true;
+// Cyclone compares name, keyedness and ops already. A topic created with an
+// equal sertype shares the one the domain has, so two channels that give
+// one type name different type information (two versions of a type) or
+// different keys must not be equal: each announces its own.
+bool st_equal(const ddsi_sertype* a, const ddsi_sertype* b) {
+  const auto* x = reinterpret_cast<const RawSertype*>(a);
+  const auto* y = reinterpret_cast<const RawSertype*>(b);
+  return x->type_information == y->type_information && x->type_mapping == y->type_mapping &&
+         same_key(x->key, y->key);
 }
-uint32_t st_hash(const ddsi_sertype*) {
-  return 0x7261770u;
+uint32_t st_hash(const ddsi_sertype* t) {
+  return fnv1a(reinterpret_cast<const RawSertype*>(t)->type_information);
 }
 
 const ddsi_sertype_ops kSertypeOps = [] {

@@ -18,10 +18,6 @@
 
 namespace armstack::dyntype {
 
-// One sample flattened for CSV: column names like "stamp.source_time_ns",
-// "positions[0]", "m[1][2]", values as text (booleans true/false, enums by
-// name, floats in the shortest form that reads back exactly: nan, inf, -inf).
-// Empty sequences give no columns.
 // What a serialized sample's 2-byte encapsulation id says: the CDR version
 // and byte order of a representation the Codec reads (plain and delimited
 // XCDR1/XCDR2); nullopt for parameter lists (@mutable) and unknown ids.
@@ -31,6 +27,10 @@ struct Encapsulation {
 };
 std::optional<Encapsulation> plain_encapsulation(unsigned id);
 
+// One sample flattened for CSV: column names like "stamp.source_time_ns",
+// "positions[0]", "m[1][2]", values as text (booleans true/false, enums by
+// name, floats in the shortest form that reads back exactly: nan, inf, -inf).
+// Empty sequences give no columns.
 struct FlatRow {
   std::vector<std::string> columns;
   std::vector<std::string> values;

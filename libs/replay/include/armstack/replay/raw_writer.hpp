@@ -57,12 +57,15 @@ class KeyExtractor {
   [[nodiscard]] std::vector<uint8_t> key_stream(std::span<const uint8_t> sample) const;
   // True when the key stream may exceed 16 bytes, so the key hash is its MD5.
   [[nodiscard]] bool hash_with_md5() const { return md5_; }
+  // The type it was made for, as IDL: equal IDL, equal keys.
+  [[nodiscard]] const std::string& type_idl() const { return idl_; }
 
   struct Impl;
 
  private:
   std::shared_ptr<const Impl> impl_;
   bool md5_ = false;
+  std::string idl_;
 };
 
 struct RawWriterOptions {
@@ -98,6 +101,9 @@ class RawWriter {
   void write(std::span<const std::byte> sample, int64_t source_time_ns);
 
   [[nodiscard]] uint32_t matched() const;
+  // The sertype the topic uses: this writer's own, or an equal one the
+  // domain already had.
+  [[nodiscard]] const struct ddsi_sertype* sertype() const { return sertype_; }
   // Waits until every matched reliable reader has acknowledged everything.
   bool wait_for_acks(std::chrono::nanoseconds timeout) const;
   [[nodiscard]] dds_entity_t handle() const { return writer_; }
