@@ -1,23 +1,24 @@
 #include "armstack/services/control_log.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
 
 namespace armstack::services {
 
-namespace {
-constexpr size_t kBufferBytes = 1 << 20;
-}
-
 ControlLog::ControlLog(const std::string& path, const std::string& robot,
                        const std::vector<uint32_t>& joints, double rate_hz)
-    : file_(std::fopen(path.c_str(), "w")), buffer_(new char[kBufferBytes]) {
+    : file_(std::fopen(path.c_str(), "w")),
+      joint_count_(joints.size()),
+      t_(kRingRows),
+      goal_(kRingRows),
+      joints_(kRingRows * joints.size()) {
   if (file_ == nullptr) {
     throw std::runtime_error("--control-log " + path + ": cannot create it (" +
                              std::strerror(errno) + ")");
   }
-  std::setvbuf(file_, buffer_.get(), _IOFBF, kBufferBytes);
   std::string list, columns = "t_s,goal_id";
   for (uint32_t j : joints) {
     const std::string n = std::to_string(j);
@@ -29,15 +30,54 @@ ControlLog::ControlLog(const std::string& path, const std::string& robot,
   }
   std::fprintf(file_, "# armstack control log v1\n# robot: %s\n# joints: %s\n# rate_hz: %g\n%s\n",
                robot.c_str(), list.c_str(), rate_hz, columns.c_str());
+  thread_ = std::thread([this] {
+    while (!stopping_.load()) {
+      drain();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    drain();
+  });
 }
 
 ControlLog::~ControlLog() {
-  if (file_ != nullptr) std::fclose(file_);
+  stopping_ = true;
+  if (thread_.joinable()) thread_.join();
+  if (dropped_ > 0) {
+    std::fprintf(file_, "# dropped_rows: %llu\n", static_cast<unsigned long long>(dropped_.load()));
+  }
+  std::fclose(file_);
 }
 
 void ControlLog::write(double t_s, uint64_t goal_id, const std::vector<ControlLogJoint>& joints) {
-  std::fprintf(file_, "%.6f,%llu", t_s, static_cast<unsigned long long>(goal_id));
-  for (const ControlLogJoint& j : joints) {
+  const uint64_t head = head_.load(std::memory_order_relaxed);
+  if (head - tail_.load(std::memory_order_acquire) >= kRingRows) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  const size_t slot = head % kRingRows;
+  t_[slot] = t_s;
+  goal_[slot] = goal_id;
+  std::copy_n(joints.begin(), std::min(joints.size(), joint_count_),
+              joints_.begin() + static_cast<std::ptrdiff_t>(slot * joint_count_));
+  head_.store(head + 1, std::memory_order_release);
+}
+
+void ControlLog::drain() {
+  const uint64_t head = head_.load(std::memory_order_acquire);
+  uint64_t tail = tail_.load(std::memory_order_relaxed);
+  for (; tail != head; ++tail) {
+    format_row(tail % kRingRows);
+    // Each row frees its slot at once: the loop may refill it while the
+    // rest are formatted.
+    tail_.store(tail + 1, std::memory_order_release);
+  }
+  std::fflush(file_);
+}
+
+void ControlLog::format_row(size_t slot) {
+  std::fprintf(file_, "%.6f,%llu", t_[slot], static_cast<unsigned long long>(goal_[slot]));
+  for (size_t k = 0; k < joint_count_; ++k) {
+    const ControlLogJoint& j = joints_[slot * joint_count_ + k];
     // %.17g: the values read back bit for bit.
     std::fprintf(file_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%.17g", j.q_ref,
                  j.qd_ref, j.qdd_ref, j.q, j.qd, j.command_nm, j.feedforward_nm, j.feedback_nm,
