@@ -845,24 +845,17 @@ int run(const Options& o) {
   Watchdog watchdog(std::chrono::seconds(static_cast<int64_t>(limit)));
   const Abort abort{stop, watchdog};
 
-  DomainLock lock;
+  runtime::DomainClaim claim;
   uint32_t domain = 0;
   if (o.domain) {
     domain = *o.domain;
-    if (!lock.try_lock(domain)) {
+    if (!claim.try_claim(domain)) {
       std::cerr << "bench_latency: domain " << domain
                 << " is taken by a test run; using it anyway\n";
     }
   } else {
-    const uint32_t first = 200 + static_cast<uint32_t>(::getpid()) % 30;
-    domain = first;
-    for (uint32_t k = 0; k < 30; ++k) {
-      const uint32_t candidate = 200 + (first - 200 + k) % 30;
-      if (lock.try_lock(candidate)) {
-        domain = candidate;
-        break;
-      }
-    }
+    claim = runtime::DomainClaim::first_free(200, 229);
+    domain = *claim.id();
   }
 
   dds::Participant participant(dds::DomainOptions{domain, {}});

@@ -223,12 +223,9 @@ int run(const Options& o) {
   const Paths paths = find_paths();
   runtime::StopSource stop;
   runtime::SignalStopper signals(stop);
-  DomainLock lock;
-  uint32_t domain = o.domain.value_or(0);
-  if (!o.domain) {
-    for (domain = 150; domain < 230 && !lock.try_lock(domain); ++domain) {
-    }
-  }
+  runtime::DomainClaim claim;
+  if (!o.domain) claim = runtime::DomainClaim::first_free(150, 229);
+  const uint32_t domain = o.domain.value_or(claim.id().value_or(0));
   Json out;
   out["seconds"] = o.seconds;
   out["rate_hz"] = 1000;

@@ -48,6 +48,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -58,6 +59,7 @@
 #include "armstack/recording/endpoint.hpp"
 #include "armstack/recording/recorder.hpp"
 #include "armstack/replay/replayer.hpp"
+#include "armstack/runtime/domain_claim.hpp"
 #include "bench.h"
 
 namespace {
@@ -433,7 +435,7 @@ int main(int argc, char** argv) {
   bool json = false;
   double seconds = 3.0;
   int repeats = 3;
-  uint32_t domain = 231;
+  std::optional<uint32_t> domain_option;
   double replay_seconds = 5.0;
   long replay_spin_us = -1;  // the Replayer's default
   std::vector<uint32_t> sizes_to_run{64u, 1024u, 16384u};
@@ -446,7 +448,7 @@ int main(int argc, char** argv) {
     } else if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::stoi(argv[++i]));
     } else if (a == "--domain" && i + 1 < argc) {
-      domain = static_cast<uint32_t>(std::stoul(argv[++i]));
+      domain_option = static_cast<uint32_t>(std::stoul(argv[++i]));
     } else if (a == "--replay-seconds" && i + 1 < argc) {
       replay_seconds = std::stod(argv[++i]);
     } else if (a == "--sizes" && i + 1 < argc) {
@@ -460,6 +462,22 @@ int main(int argc, char** argv) {
     } else {
       std::cerr << "usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D] "
                    "[--replay-seconds S] [--replay-spin-us N] [--sizes 64,1024,16384]\n";
+      return 2;
+    }
+  }
+  // Two domains (recording, and replay into a fresh one), claimed like the
+  // tests' so no test run shares them.
+  armstack::runtime::DomainClaim claim, replay_claim;
+  uint32_t domain = 0;
+  if (domain_option) {
+    domain = *domain_option;
+  } else {
+    for (domain = 180; domain < 229; domain += 2) {
+      if (claim.try_claim(domain) && replay_claim.try_claim(domain + 1)) break;
+    }
+    if (domain >= 229) {
+      std::cerr << "bench_record: no two free DDS domains in 180..229; pass --domain D (uses D "
+                   "and D+1)\n";
       return 2;
     }
   }

@@ -25,6 +25,7 @@
 #include "armstack/model/iso9283.hpp"
 #include "armstack/model/robot_kinematics.hpp"
 #include "armstack/runtime/child_process.hpp"
+#include "armstack/runtime/domain_claim.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/stop.hpp"
 #include "armstack/runtime/topics.hpp"
@@ -237,8 +238,11 @@ int run_accuracy(const AccuracyOptions& o) {
     }
     if (!problems.empty()) throw config::ConfigError(problems);
   }
-  const uint32_t domain =
-      o.domain.value_or(20u + static_cast<uint32_t>(::getpid()) % 200u);  // private by default
+  // Private by default, claimed like the tests' domains so no test run or
+  // benchmark shares it.
+  runtime::DomainClaim claim;
+  if (!o.domain) claim = runtime::DomainClaim::first_free(20, 219);
+  const uint32_t domain = o.domain.value_or(claim.id().value_or(0));
   fs::create_directories(o.out);
 
   runtime::StopSource stop;
@@ -460,7 +464,8 @@ Run add_accuracy_command(CLI::App& app) {
   app.add_option("--poses", o->poses, "pose set (.pbtxt, see deploy/poses)")->required();
   app.add_option("--cycles", o->cycles, "cycles through every pose (>= 1)")->required();
   app.add_option("-o,--output", o->out, "folder for accuracy.csv, accuracy.json, launch.log");
-  app.add_option("--domain", o->domain, "DDS domain id (default: a private one from the pid)")
+  app.add_option("--domain", o->domain,
+                 "DDS domain id (default: the first free one from 20, claimed machine-wide)")
       ->check(CLI::Range(0u, 232u));
   app.add_option("--robot", o->robot, "robot of the deployment (default: its only one)");
   app.add_option("--settle", o->settle, "s to wait after each goal succeeds (default 0.2)");

@@ -3,8 +3,6 @@
 // percentiles, and child processes owned (and stopped) by PID.
 #include <dds/dds.h>
 #include <signal.h>
-#include <sys/socket.h>
-#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,6 +23,7 @@
 #include <vector>
 
 #include "armstack/runtime/child_process.hpp"
+#include "armstack/runtime/domain_claim.hpp"
 
 namespace armstack::bench {
 
@@ -54,38 +53,6 @@ inline Paths find_paths() {
   p.logs = p.bin.parent_path() / "bench-logs";
   return p;
 }
-
-// Takes a domain id the way the tests do (tests/support/src/test_domain.cpp): an abstract
-// Unix socket named armstack-test-domain-<id>, machine-wide and freed when we exit, so no
-// test run picks the benchmark's domain while it runs (and the benchmark avoids theirs).
-class DomainLock {
- public:
-  DomainLock() = default;
-  DomainLock(const DomainLock&) = delete;
-  DomainLock& operator=(const DomainLock&) = delete;
-  ~DomainLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  bool try_lock(uint32_t id) {
-    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd < 0) return true;  // cannot coordinate; use the domain anyway
-    sockaddr_un address{};
-    address.sun_family = AF_UNIX;
-    const std::string name = "armstack-test-domain-" + std::to_string(id);
-    std::memcpy(address.sun_path + 1, name.data(), name.size());  // leading NUL: abstract
-    const auto length = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size());
-    if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), length) != 0) {
-      ::close(fd);
-      return false;
-    }
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = fd;
-    return true;
-  }
-
- private:
-  int fd_ = -1;
-};
 
 // Nearest-rank percentile; NaN for no samples.
 inline double percentile(std::vector<double> v, double q) {

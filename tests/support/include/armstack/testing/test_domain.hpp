@@ -3,19 +3,18 @@
 // tests run in parallel without seeing each other's traffic.
 #include <cstdint>
 
+#include "armstack/runtime/domain_claim.hpp"
+
 namespace armstack::testing {
 
 class TestDomain {
  public:
   TestDomain();  // takes the first free id in 1..230, machine-wide
-  ~TestDomain();
-  TestDomain(const TestDomain&) = delete;
-  TestDomain& operator=(const TestDomain&) = delete;
   [[nodiscard]] uint32_t id() const { return id_; }
 
  private:
+  runtime::DomainClaim claim_;
   uint32_t id_ = 0;
-  int fd_ = -1;
 };
 
 }  // namespace armstack::testing
