@@ -421,7 +421,7 @@ nlohmann::ordered_json to_json(const Result& r) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   if (argc == 4 && std::strcmp(argv[1], "--publish-paced") == 0) {
     return publish_paced(static_cast<uint32_t>(std::stoul(argv[2])), std::stod(argv[3]));
   }
@@ -544,4 +544,13 @@ int main(int argc, char** argv) {
   out["goal_met"] = ok;
   if (json) std::cout << out.dump() << "\n";
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "bench_record: " << e.what() << "\n";
+    return 2;
+  }
 }

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -52,7 +53,7 @@ void draw_bar(const replay::ReplayProgress& p) {
                               ? std::min(1.0, p.position_s / p.duration_s)
                               : (p.total ? double(p.published) / double(p.total) : 0.0);
   constexpr int kWidth = 30;
-  const int filled = static_cast<int>(fraction * kWidth + 0.5);
+  const auto filled = static_cast<int>(std::lround(fraction * kWidth));
   std::string bar(static_cast<size_t>(filled), '#');
   bar.resize(kWidth, '-');
   std::fprintf(stderr, "\r[%s] %7.2f/%.2f s %3.0f%%  %llu/%llu msgs%s%s\033[K", bar.c_str(),

@@ -25,7 +25,7 @@ std::string to_hex(const unsigned char* data, uint32_t size) {
   static constexpr char kDigits[] = "0123456789abcdef";
   std::string out;
   if (data == nullptr) return out;
-  out.reserve(2 * size);
+  out.reserve(size_t{2} * size);
   for (uint32_t i = 0; i < size; ++i) {
     out += kDigits[data[i] >> 4];
     out += kDigits[data[i] & 0xf];

@@ -104,7 +104,9 @@ struct Replayer::Impl {
       uint64_t count = 0;
     };
     std::map<uint16_t, Pending> pending;
-    for (const auto& [id, ch] : reader.channels()) {
+    for (const auto& entry : reader.channels()) {
+      const uint16_t id = entry.first;
+      const log::Channel& ch = entry.second;  // a plain reference: the lambda below captures it
       const std::string why = [&]() -> std::string {
         if (!std::regex_search(ch.topic, include)) return "not selected by --topics";
         if (exclude && std::regex_search(ch.topic, *exclude)) return "excluded by --exclude";

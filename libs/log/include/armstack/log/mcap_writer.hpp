@@ -44,7 +44,7 @@ std::string default_library();
 struct WriterOptions {
   // A chunk is finished once its uncompressed records reach this size. A
   // message larger than this gets a chunk of its own.
-  std::uint64_t chunk_size = 1024 * 1024;
+  std::uint64_t chunk_size = std::uint64_t{1} << 20;  // 1 MiB
   Compression compression = Compression::zstd;
   int zstd_level = 1;   // 1 (fast) .. 19; negative levels are zstd's "fast" modes
   std::string profile;  // Header.profile; "" = no well-known profile
