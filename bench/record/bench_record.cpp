@@ -212,37 +212,46 @@ struct Result {
   }
 };
 
+// Takes all `reader` has; per valid sample fn(stamp.seq if readable, its
+// serialized size, the time of the take). What both bench readers share.
+template <class F>
+void take_stamped(dds_entity_t reader, F&& fn) {
+  ddsi_serdata* data[64];
+  dds_sample_info_t infos[64];
+  dds_return_t n;
+  while ((n = dds_takecdr(reader, data, 64, infos, DDS_ANY_STATE)) > 0) {
+    const int64_t now = dds_time();
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (infos[i].valid_data) {
+        uint8_t prefix[armstack::recording::kSeqPrefixBytes];
+        const uint32_t size = ddsi_serdata_size(data[i]);
+        const size_t len = std::min<size_t>(size, sizeof prefix);
+        ddsi_serdata_to_ser(data[i], 0, len, prefix);
+        fn(armstack::recording::read_seq({prefix, len}, {}), size, now);
+      }
+      ddsi_serdata_unref(data[i]);
+    }
+  }
+}
+
 struct RawReader {
   std::atomic<uint64_t> samples{0}, bytes{0}, lost{0};
   uint64_t last_seq = 0;
   int64_t first = 0, last = 0;
   static void on_data(dds_entity_t reader, void* arg) {
     auto* self = static_cast<RawReader*>(arg);
-    ddsi_serdata* data[64];
-    dds_sample_info_t infos[64];
-    dds_return_t n;
-    while ((n = dds_takecdr(reader, data, 64, infos, DDS_ANY_STATE)) > 0) {
-      const int64_t now = dds_time();
-      for (dds_return_t i = 0; i < n; ++i) {
-        if (infos[i].valid_data) {
-          uint8_t prefix[armstack::recording::kSeqPrefixBytes];
-          const uint32_t size = ddsi_serdata_size(data[i]);
-          const size_t len = std::min<size_t>(size, sizeof prefix);
-          ddsi_serdata_to_ser(data[i], 0, len, prefix);
-          if (auto seq = armstack::recording::read_seq({prefix, len}, {})) {
-            if (self->last_seq != 0 && *seq > self->last_seq + 1) {
-              self->lost += *seq - self->last_seq - 1;
-            }
-            self->last_seq = *seq;
-          }
-          if (self->first == 0) self->first = now;
-          self->last = now;
-          self->bytes += size;
-          ++self->samples;
+    take_stamped(reader, [self](std::optional<uint64_t> seq, uint32_t size, int64_t now) {
+      if (seq) {
+        if (self->last_seq != 0 && *seq > self->last_seq + 1) {
+          self->lost += *seq - self->last_seq - 1;
         }
-        ddsi_serdata_unref(data[i]);
+        self->last_seq = *seq;
       }
-    }
+      if (self->first == 0) self->first = now;
+      self->last = now;
+      self->bytes += size;
+      ++self->samples;
+    });
   }
 };
 
@@ -322,24 +331,11 @@ struct ArrivalReader {
   std::map<uint64_t, int64_t> arrivals;
   static void on_data(dds_entity_t reader, void* arg) {
     auto* self = static_cast<ArrivalReader*>(arg);
-    ddsi_serdata* data[16];
-    dds_sample_info_t infos[16];
-    dds_return_t n;
-    while ((n = dds_takecdr(reader, data, 16, infos, DDS_ANY_STATE)) > 0) {
-      const int64_t now = dds_time();
-      for (dds_return_t i = 0; i < n; ++i) {
-        uint8_t prefix[armstack::recording::kSeqPrefixBytes];
-        const size_t len = std::min<size_t>(ddsi_serdata_size(data[i]), sizeof prefix);
-        ddsi_serdata_to_ser(data[i], 0, len, prefix);
-        if (infos[i].valid_data) {
-          if (auto seq = armstack::recording::read_seq({prefix, len}, {})) {
-            std::lock_guard lock(self->mutex);
-            self->arrivals.emplace(*seq, now);
-          }
-        }
-        ddsi_serdata_unref(data[i]);
-      }
-    }
+    take_stamped(reader, [self](std::optional<uint64_t> seq, uint32_t, int64_t now) {
+      if (!seq) return;
+      std::lock_guard lock(self->mutex);
+      self->arrivals.emplace(*seq, now);
+    });
   }
 };
 
