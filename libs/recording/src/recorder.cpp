@@ -72,7 +72,7 @@ struct Recorder::Impl {
 
   struct Item {
     Topic* topic;
-    ddsi_serdata* data;
+    size_t offset;  // of the sample's bytes in the queue's arena
     uint64_t log_time;
     uint64_t publish_time;
     uint32_t size;
@@ -106,6 +106,10 @@ struct Recorder::Impl {
   std::mutex queue_mutex;
   std::condition_variable queue_cv;
   std::vector<Item> queue;
+  // The queued samples' bytes, copied in the listener while they are in its
+  // cache; Cyclone's sample is released there and then, by the thread that
+  // allocated it.
+  std::vector<uint8_t> arena;
   uint64_t queued_bytes = 0;
   // The writer thread takes the queue every kWriterPoll, or sooner once it
   // is large: waking it for every batch a listener takes cost more context
@@ -197,7 +201,7 @@ struct Recorder::Impl {
     // still gives it a quarter of a contended core.
     (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 5);
     std::vector<Item> batch;
-    std::vector<uint8_t> buffer;
+    std::vector<uint8_t> bytes;
     auto opened = std::chrono::steady_clock::now();
     auto flushed = opened;
     for (;;) {
@@ -205,27 +209,23 @@ struct Recorder::Impl {
         std::unique_lock lock(queue_mutex);
         queue_cv.wait_for(lock, kWriterPoll, [&] { return queue_is_large() || stopping.load(); });
         batch.swap(queue);
+        bytes.swap(arena);
+        arena.clear();
         queued_bytes = 0;
       }
       uint64_t written = 0;
       for (const Item& item : batch) {
-        // Straight from Cyclone's buffer: a default serdata is one
-        // contiguous CDR block, so this is a pointer, not a copy.
-        ddsrt_iovec_t iov{};
-        ddsi_serdata* ref = ddsi_serdata_to_ser_ref(item.data, 0, item.size, &iov);
         bool ok = false;
         if (!writer_failed) {
           try {
-            writer.write_message(
-                channel_for(*item.topic), ++item.topic->sequence, item.log_time, item.publish_time,
-                std::span<const uint8_t>(static_cast<const uint8_t*>(iov.iov_base), iov.iov_len));
+            writer.write_message(channel_for(*item.topic), ++item.topic->sequence, item.log_time,
+                                 item.publish_time,
+                                 std::span<const uint8_t>(bytes.data() + item.offset, item.size));
             ok = true;
           } catch (const log::LogError&) {
             writer_failed = true;
           }
         }
-        ddsi_serdata_to_ser_unref(ref, &iov);
-        ddsi_serdata_unref(item.data);
         if (ok) {
           ++written;
           ++item.topic->written_pending;
@@ -288,6 +288,7 @@ struct Recorder::Impl {
       if (n <= 0) return;
       const uint64_t now = static_cast<uint64_t>(dds_time());
       Item items[kTakeBatch];
+      ddsi_serdata* serdata[kTakeBatch];
       uint32_t count = 0;
       {
         std::lock_guard lock(stats_mutex);
@@ -306,8 +307,9 @@ struct Recorder::Impl {
             }
           }
           ++t.received;
+          serdata[count] = data[i];
           items[count++] =
-              Item{&t, data[i], now,
+              Item{&t, 0, now,
                    static_cast<uint64_t>(std::max<int64_t>(0, infos[i].source_timestamp)), size};
         }
       }
@@ -319,15 +321,22 @@ struct Recorder::Impl {
         for (uint32_t i = 0; i < count; ++i) {
           if (queue.size() >= options.queue_max_samples ||
               queued_bytes + items[i].size > options.queue_max_bytes) {
-            ddsi_serdata_unref(items[i].data);
             ++dropped;
             continue;
           }
+          items[i].offset = arena.size();
+          // By reference, then one copy (a resize would zero-fill first).
+          ddsrt_iovec_t iov{};
+          ddsi_serdata* ref = ddsi_serdata_to_ser_ref(serdata[i], 0, items[i].size, &iov);
+          const auto* p = static_cast<const uint8_t*>(iov.iov_base);
+          arena.insert(arena.end(), p, p + iov.iov_len);
+          ddsi_serdata_to_ser_unref(ref, &iov);
           queued_bytes += items[i].size;
           queue.push_back(items[i]);
         }
         wake = !was_large && queue_is_large();
       }
+      for (uint32_t i = 0; i < count; ++i) ddsi_serdata_unref(serdata[i]);
       if (wake) queue_cv.notify_one();
       if (dropped > 0) {
         std::lock_guard lock(stats_mutex);
