@@ -82,8 +82,7 @@ TEST_F(Replay, ByteIdenticalInOrderWithSourceTimestampsAndRecordedTiming) {
       dds::check(dds_create_reader(rx.participant().handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION,
                                    nullptr, nullptr),
                  "DCPSPublication reader"));
-  // With the busy-wait before each message, so that path is covered too.
-  const auto result = replay({"--spin-us", "100"}, target.id());
+  const auto result = replay({}, target.id());
   ASSERT_EQ(result.exit_code, 0) << result.err;
   ASSERT_TRUE(rx.wait_for(log_.messages.size(), 10s))
       << rx.total() << " of " << log_.messages.size() << "\n"
@@ -189,7 +188,10 @@ TEST_F(Replay, TopicFiltersTimeWindowAndRemap) {
   {  // --start/--end: the messages of that window of the file, nothing else
     testing::TestDomain target;
     Receivers rx(target.id());
-    const auto result = replay({"--start", "0.2", "--end", "0.5"}, target.id());
+    // With the busy-wait before each message, so that path is covered too
+    // (here, where only counts are checked: on two busy cores spinning
+    // delays the receiver).
+    const auto result = replay({"--start", "0.2", "--end", "0.5", "--spin-us", "50"}, target.id());
     ASSERT_EQ(result.exit_code, 0) << result.err;
     const uint64_t first = log_.messages.front().log_time;
     RecordedLog window;
