@@ -92,7 +92,7 @@ TEST_F(Replay, ByteIdenticalInOrderWithSourceTimestampsAndRecordedTiming) {
   expect_identical(log_, rx, testing::kTrajectory, "joint_trajectory");
 
   // Timing: inter-arrival times per topic against the recorded ones.
-  std::vector<double> errors_ms;
+  std::vector<double> errors_ms, long_gap_errors_ms;  // the latter: recorded gaps over 1 ms
   for (auto [topic, suffix] : {std::pair{testing::kJointState, "joint_state"},
                                {testing::kGoalStatus, "goal_status"},
                                {testing::kTrajectory, "joint_trajectory"}}) {
@@ -102,6 +102,7 @@ TEST_F(Replay, ByteIdenticalInOrderWithSourceTimestampsAndRecordedTiming) {
       const double recorded = double(sent[i].log_time - sent[i - 1].log_time);
       const double actual = double(got[i].arrival_ns - got[i - 1].arrival_ns);
       errors_ms.push_back(std::abs(actual - recorded) * 1e-6);
+      if (recorded > 1e6) long_gap_errors_ms.push_back(errors_ms.back());
     }
   }
   const double p50 = percentile(errors_ms, 0.5), p99 = percentile(errors_ms, 0.99);
@@ -113,12 +114,14 @@ TEST_F(Replay, ByteIdenticalInOrderWithSourceTimestampsAndRecordedTiming) {
       "replay timing error vs recorded inter-arrival (%zu intervals): p50 %.3f ms, "
       "p99 %.3f ms, max %.3f ms\n",
       errors_ms.size(), p50, p99, max);
-  // The samples are 2.7 ms apart per topic: a replay that ignored the
-  // recorded timing would be off by about that for most of them. The median
-  // shows the timing is kept; the p99 (reported, and measured properly by
-  // bench_record) depends on how busy the two cores are, and reached 2.2 ms
-  // under the sanitizer build with another test running.
-  EXPECT_LT(p50, 0.5);
+  // Ticks are 2.7 ms apart (a tick's three joint states 20 us): a replay
+  // that ignored the recorded timing would be off by about 2.7 ms at every
+  // tick, so the median over those gaps shows the timing is kept. The p99
+  // (reported; bench_record measures it against its goal) depends on how
+  // busy the two cores are: it reached 2.2 ms under the sanitizer build with
+  // another test running.
+  ASSERT_GT(long_gap_errors_ms.size(), 200u);
+  EXPECT_LT(percentile(long_gap_errors_ms, 0.5), 0.5);
   EXPECT_LT(p99, 10.0);
 
   bool saw_state = false, saw_status = false;
