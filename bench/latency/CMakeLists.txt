@@ -9,5 +9,4 @@ endif()
 add_executable(bench_latency bench_latency.cpp)
 target_link_libraries(bench_latency PRIVATE armstack_bench_support armstack::service_common nlohmann_json::nlohmann_json
   Threads::Threads)
-target_compile_definitions(bench_latency PRIVATE ARMSTACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armstack_warnings(bench_latency)

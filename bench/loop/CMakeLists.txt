@@ -8,5 +8,4 @@ endif()
 add_executable(bench_loop bench_loop.cpp)
 target_link_libraries(bench_loop PRIVATE armstack_bench_support armstack::service_common
   nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
-target_compile_definitions(bench_loop PRIVATE ARMSTACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armstack_warnings(bench_loop)

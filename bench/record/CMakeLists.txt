@@ -13,8 +13,8 @@ target_include_directories(bench_record_topics PUBLIC ${CMAKE_CURRENT_BINARY_DIR
 set_target_properties(bench_record_topics PROPERTIES LINKER_LANGUAGE C)
 
 add_executable(bench_record bench_record.cpp)
-target_link_libraries(bench_record PRIVATE armstack::recording armstack::replay armstack::runtime
-  bench_record_topics
-  nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(bench_record PRIVATE armstack_bench_support armstack::recording
+  armstack::replay armstack::runtime bench_record_topics nlohmann_json::nlohmann_json
+  Threads::Threads)
 target_compile_definitions(bench_record PRIVATE ARMSTACK_BINARY_DIR="${PROJECT_BINARY_DIR}")
 armstack_warnings(bench_record)

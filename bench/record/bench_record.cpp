@@ -54,6 +54,7 @@
 #include <thread>
 #include <vector>
 
+#include "armstack/bench/support.hpp"
 #include "armstack/dds/entity.hpp"
 #include "armstack/log/mcap_reader.hpp"
 #include "armstack/recording/endpoint.hpp"
@@ -181,14 +182,8 @@ pid_t spawn(const char* self, std::vector<std::string> args) {
 }
 
 pid_t spawn_publisher(const char* self, uint32_t domain, uint32_t size, double seconds) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string d = std::to_string(domain), s = std::to_string(size),
-                      t = std::to_string(seconds);
-    execl(self, self, "--publish", d.c_str(), s.c_str(), t.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  return pid;
+  return spawn(
+      self, {"--publish", std::to_string(domain), std::to_string(size), std::to_string(seconds)});
 }
 
 int wait_child(pid_t pid) {
@@ -311,12 +306,7 @@ Result run_recorder(const char* self, uint32_t domain, uint32_t size, double sec
   return r;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-  return v[std::min(i, v.size() - 1)];
-}
+using armstack::bench::percentile;  // NaN (JSON null) for no samples
 
 nlohmann::ordered_json error_json(const std::vector<double>& errors_us) {
   return {{"intervals", errors_us.size()},

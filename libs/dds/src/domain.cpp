@@ -46,12 +46,13 @@ std::string host_domain_config(const std::string& address, const std::vector<std
   <Internal><GenerateKeyhash>true</GenerateKeyhash>)" +
          (realtime_threads ? "<MultipleReceiveThreads>false</MultipleReceiveThreads>" : "") +
          R"(</Internal>
-  )" + threads + R"(
+  )" + threads +
+         R"(
 </Domain></CycloneDDS>)";
 }
 
-std::string default_domain_config() {
-  return host_domain_config("127.0.0.1", {"127.0.0.1"}, 10.0);
+std::string default_domain_config(bool realtime_threads) {
+  return host_domain_config("127.0.0.1", {"127.0.0.1"}, 10.0, realtime_threads);
 }
 
 namespace {
@@ -71,9 +72,7 @@ std::shared_ptr<void> acquire_domain(const DomainOptions& options) {
   std::lock_guard lock(mutex);
   if (auto existing = domains[options.domain_id].lock()) return existing;
   const std::string config =
-      options.config.empty()
-          ? host_domain_config("127.0.0.1", {"127.0.0.1"}, 10.0, options.realtime_threads)
-          : options.config;
+      options.config.empty() ? default_domain_config(options.realtime_threads) : options.config;
   const dds_entity_t domain = dds_create_domain(options.domain_id, config.c_str());
   if (domain < 0) {
     throw Error(domain, "create DDS domain " + std::to_string(options.domain_id) +

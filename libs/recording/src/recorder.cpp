@@ -32,9 +32,6 @@ std::string to_hex(const unsigned char* data, uint32_t size) {
   }
   return out;
 }
-}  // namespace
-
-namespace {
 
 constexpr uint32_t kTakeBatch = 64;
 
@@ -213,7 +210,6 @@ struct Recorder::Impl {
         arena.clear();
         queued_bytes = 0;
       }
-      uint64_t written = 0;
       for (const Item& item : batch) {
         bool ok = false;
         if (!writer_failed) {
@@ -227,14 +223,13 @@ struct Recorder::Impl {
           }
         }
         if (ok) {
-          ++written;
           ++item.topic->written_pending;
         } else {
           std::lock_guard lock(stats_mutex);
           ++item.topic->disk_errors;
         }
       }
-      if (written > 0) {
+      if (!batch.empty()) {
         // One lock per batch, not per message.
         std::lock_guard lock(stats_mutex);
         for (const Item& item : batch) {

@@ -359,19 +359,20 @@ void st_realloc_samples(void** ptrs, const ddsi_sertype*, void*, size_t, size_t 
 void st_free_samples(const ddsi_sertype*, void**, size_t, dds_free_op_t) {}
 // Type information from the recorded blobs, deserialized per call like
 // Cyclone's own sertypes do (the caller owns the result).
+// `deser` applied to the recorded bytes; nullptr when there are none.
+template <class T>
+T* deserialized(const std::vector<uint8_t>& bytes, T* (*deser)(const ddsi_sertype_cdr_data_t*)) {
+  if (bytes.empty()) return nullptr;
+  const ddsi_sertype_cdr_data_t blob{static_cast<uint32_t>(bytes.size()),
+                                     const_cast<uint8_t*>(bytes.data())};
+  return deser(&blob);
+}
 ddsi_typeinfo_t* st_type_info(const ddsi_sertype* t) {
-  const auto* st = reinterpret_cast<const RawSertype*>(t);
-  if (st->type_information.empty()) return nullptr;
-  ddsi_sertype_cdr_data_t blob{static_cast<uint32_t>(st->type_information.size()),
-                               const_cast<uint8_t*>(st->type_information.data())};
-  return ddsi_typeinfo_deser(&blob);
+  return deserialized(reinterpret_cast<const RawSertype*>(t)->type_information,
+                      ddsi_typeinfo_deser);
 }
 ddsi_typemap_t* st_type_map(const ddsi_sertype* t) {
-  const auto* st = reinterpret_cast<const RawSertype*>(t);
-  if (st->type_mapping.empty()) return nullptr;
-  ddsi_sertype_cdr_data_t blob{static_cast<uint32_t>(st->type_mapping.size()),
-                               const_cast<uint8_t*>(st->type_mapping.data())};
-  return ddsi_typemap_deser(&blob);
+  return deserialized(reinterpret_cast<const RawSertype*>(t)->type_mapping, ddsi_typemap_deser);
 }
 ddsi_typeid_t* st_type_id(const ddsi_sertype* t, ddsi_typeid_kind_t kind) {
   ddsi_typeinfo_t* info = st_type_info(t);

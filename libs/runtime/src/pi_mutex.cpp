@@ -1,9 +1,6 @@
 #include "armstack/runtime/pi_mutex.hpp"
 
 #include <cerrno>
-#include <cstring>
-#include <stdexcept>
-#include <string>
 #include <system_error>
 
 namespace armstack::runtime {

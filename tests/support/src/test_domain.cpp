@@ -2,6 +2,6 @@
 
 namespace armstack::testing {
 
-TestDomain::TestDomain() : claim_(runtime::DomainClaim::first_free(1, 230)), id_(*claim_.id()) {}
+TestDomain::TestDomain() : claim_(runtime::DomainClaim::first_free(1, 230)) {}
 
 }  // namespace armstack::testing

@@ -1,6 +1,7 @@
 #pragma once
-// What the benchmarks share: where things are, a domain nobody else uses,
-// percentiles, and child processes owned (and stopped) by PID.
+// What the benchmarks share: where things are, percentiles, JSON numbers and
+// child processes owned (and stopped) by PID. Private domains come from
+// runtime::DomainClaim.
 #include <dds/dds.h>
 #include <signal.h>
 #include <sys/wait.h>

@@ -47,7 +47,7 @@ struct DomainOptions {
 
 // The built-in configuration: loopback only, no multicast, unicast discovery
 // with automatic participant indices (room for 100 processes per host).
-std::string default_domain_config();
+std::string default_domain_config(bool realtime_threads = false);
 
 // A host's configuration: bound to `address` only, unicast discovery of
 // `peers` (include the host itself), participant lease `lease_s`.

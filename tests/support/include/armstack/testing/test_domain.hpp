@@ -10,11 +10,10 @@ namespace armstack::testing {
 class TestDomain {
  public:
   TestDomain();  // takes the first free id in 1..230, machine-wide
-  [[nodiscard]] uint32_t id() const { return id_; }
+  [[nodiscard]] uint32_t id() const { return *claim_.id(); }
 
  private:
   runtime::DomainClaim claim_;
-  uint32_t id_ = 0;
 };
 
 }  // namespace armstack::testing
