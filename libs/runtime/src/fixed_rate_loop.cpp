@@ -1,6 +1,5 @@
 #include "armstack/runtime/fixed_rate_loop.hpp"
 
-#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -64,14 +63,8 @@ void FixedRateLoop::wait_next() {
   if (overrun) ++overruns_;
   if (last_wake_ns_ != 0) {
     const double period_us = static_cast<double>(now - last_wake_ns_) * 1e-3;
-    const auto bin = static_cast<size_t>(period_us / kBinUs);
-    ++histogram_[bin < kBins ? bin : kBins];
-    const double jitter_us = std::abs(period_us - static_cast<double>(period_ns_) * 1e-3);
-    const auto jitter_bin = static_cast<size_t>(jitter_us / kBinUs);
-    ++jitter_histogram_[jitter_bin < kBins ? jitter_bin : kBins];
-    jitter_max_us_ = std::max(jitter_max_us_, jitter_us);
-    ++samples_;
-    if (period_us > max_us_) max_us_ = period_us;
+    periods_.add(period_us);
+    jitters_.add(std::abs(period_us - static_cast<double>(period_ns_) * 1e-3));
   }
   last_wake_ns_ = now;
 }
@@ -81,22 +74,11 @@ LoopStatistics FixedRateLoop::statistics() const {
   LoopStatistics s;
   s.overruns = overruns_;
   s.iterations = iterations_;
-  s.period_max_us = max_us_;
-  if (samples_ == 0) return s;
-  const auto percentile = [&](const auto& histogram, double max_us, double q) {
-    const auto rank = static_cast<uint64_t>(std::ceil(q * static_cast<double>(samples_)));
-    uint64_t seen = 0;
-    for (size_t i = 0; i <= kBins; ++i) {
-      seen += histogram[i];
-      // Bin centre, never above the largest value actually seen.
-      if (seen >= rank) return std::min((static_cast<double>(i) + 0.5) * kBinUs, max_us);
-    }
-    return max_us;
-  };
-  s.period_p50_us = percentile(histogram_, max_us_, 0.50);
-  s.period_p99_us = percentile(histogram_, max_us_, 0.99);
-  s.jitter_p99_us = percentile(jitter_histogram_, jitter_max_us_, 0.99);
-  s.jitter_max_us = jitter_max_us_;
+  s.period_max_us = periods_.max_us();
+  s.period_p50_us = periods_.percentile_us(0.50);
+  s.period_p99_us = periods_.percentile_us(0.99);
+  s.jitter_p99_us = jitters_.percentile_us(0.99);
+  s.jitter_max_us = jitters_.max_us();
   return s;
 }
 

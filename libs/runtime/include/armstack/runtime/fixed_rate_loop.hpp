@@ -2,10 +2,11 @@
 // A loop that wakes at absolute times (no drift), with period statistics.
 #include <time.h>
 
-#include <array>
 #include <cstdint>
 #include <mutex>
 #include <string>
+
+#include "armstack/runtime/latency_histogram.hpp"
 
 namespace armstack::runtime {
 
@@ -31,19 +32,14 @@ class FixedRateLoop {
   [[nodiscard]] double period_s() const { return static_cast<double>(period_ns_) * 1e-9; }
 
  private:
-  static constexpr size_t kBins = 20000;  // 0.5 us bins up to 10 ms
-  static constexpr double kBinUs = 0.5;
   int64_t period_ns_;
   timespec next_{};
   int64_t last_wake_ns_ = 0;
   mutable std::mutex mutex_;
-  std::array<uint32_t, kBins + 1> histogram_{};  // last bin: beyond 10 ms
-  std::array<uint32_t, kBins + 1> jitter_histogram_{};
-  double jitter_max_us_ = 0;
-  double max_us_ = 0;
+  LatencyHistogram periods_;
+  LatencyHistogram jitters_;  // |period - nominal period|
   uint64_t overruns_ = 0;
   uint64_t iterations_ = 0;
-  uint64_t samples_ = 0;
 };
 
 }  // namespace armstack::runtime
