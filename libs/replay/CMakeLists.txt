@@ -2,4 +2,4 @@
 # raw-bytes sertype (Cyclone 0.10.2 exports no way to reuse a writer's own).
 armstack_add_library(NAME replay
   SOURCES src/raw_writer.cpp src/replayer.cpp
-  DEPS armstack::log armstack::dyntype armstack::dds CycloneDDS::ddsc)
+  DEPS armstack::log armstack::dyntype armstack::dds armstack::runtime CycloneDDS::ddsc)

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -123,6 +124,22 @@ TEST_F(Replay, ByteIdenticalInOrderWithSourceTimestampsAndRecordedTiming) {
   ASSERT_GT(long_gap_errors_ms.size(), 200u);
   EXPECT_LT(percentile(long_gap_errors_ms, 0.5), 0.5);
   EXPECT_LT(p99, 10.0);
+  // The replayer's own account: every message but the first (which starts
+  // the clock) is timed, and the median went out within 0.5 ms of its time.
+  unsigned long long timed = 0;
+  double late_p50 = -1, late_p99 = -1, late_max = -1;
+  const auto at = result.err.find("sent after their recorded time by");
+  ASSERT_NE(at, std::string::npos) << result.err;
+  ASSERT_EQ(std::sscanf(result.err.c_str() + at,
+                        "sent after their recorded time by p50 %lf us, p99 %lf us, max %lf us "
+                        "(%llu messages)",
+                        &late_p50, &late_p99, &late_max, &timed),
+            4)
+      << result.err;
+  EXPECT_EQ(timed, log_.messages.size() - 1);
+  EXPECT_LE(late_p50, late_p99);
+  EXPECT_LE(late_p99, late_max);
+  EXPECT_LT(late_p50, 500.0);
 
   bool saw_state = false, saw_status = false;
   void* samples[64] = {};
@@ -159,27 +176,45 @@ TEST_F(Replay, ByteIdenticalInOrderWithSourceTimestampsAndRecordedTiming) {
   EXPECT_TRUE(saw_state && saw_status) << "replay writers not seen in DCPSPublication";
 }
 
-// The recorded duration between the first and the last arrival, halved.
-TEST_F(Replay, RateTwoHalvesTheDuration) {
-  const double recorded =
-      double(log_.messages.back().log_time - log_.messages.front().log_time) * 1e-9;
-  double at_rate[2] = {0, 0};
+// The replayed time scale: for each message i of the first half and i + n/2,
+// replayed time between them / recorded time between them. The median of
+// those does not move when one stall of the host delays a few arrivals,
+// which the duration from the first to the last arrival does.
+double replayed_time_scale(const std::vector<testing::RecordedMessage>& sent,
+                           const std::vector<Receivers::Sample>& got) {
+  const size_t half = got.size() / 2;
+  std::vector<double> scales;
+  for (size_t i = 0; i < half; ++i) {
+    const double recorded = double(sent[i + half].log_time - sent[i].log_time);
+    scales.push_back(double(got[i + half].arrival_ns - got[i].arrival_ns) / recorded);
+  }
+  return percentile(scales, 0.5);
+}
+
+TEST_F(Replay, RateTwoHalvesTheTimeScale) {
+  const auto sent = log_.of(testing::kJointState);
+  const double recorded = double(sent.back().log_time - sent.front().log_time) * 1e-9;
+  double scale[2] = {0, 0}, duration[2] = {0, 0};
   int i = 0;
   for (const char* rate : {"1", "2"}) {
     testing::TestDomain target;
     Receivers rx(target.id());
     const auto result = replay({"--rate", rate, "--topics", "joint_state"}, target.id());
     ASSERT_EQ(result.exit_code, 0) << result.err;
-    ASSERT_TRUE(rx.wait_for(log_.of(testing::kJointState).size(), 10s));
+    ASSERT_TRUE(rx.wait_for(sent.size(), 10s));
     const auto got = rx.of("joint_state");
-    at_rate[i++] = double(got.back().arrival_ns - got.front().arrival_ns) * 1e-9;
+    ASSERT_EQ(got.size(), sent.size());
+    scale[i] = replayed_time_scale(sent, got);
+    duration[i++] = double(got.back().arrival_ns - got.front().arrival_ns) * 1e-9;
   }
-  std::printf("recorded %.3f s, replayed %.3f s at rate 1, %.3f s at rate 2\n", recorded,
-              at_rate[0], at_rate[1]);
-  RecordProperty("duration_rate1_s", std::to_string(at_rate[0]));
-  RecordProperty("duration_rate2_s", std::to_string(at_rate[1]));
-  EXPECT_NEAR(at_rate[0], recorded, 0.02);
-  EXPECT_NEAR(at_rate[1], recorded / 2, 0.02);
+  std::printf("recorded %.3f s; rate 1: time scale %.4f, %.3f s; rate 2: time scale %.4f, %.3f s\n",
+              recorded, scale[0], duration[0], scale[1], duration[1]);
+  RecordProperty("duration_rate1_s", std::to_string(duration[0]));
+  RecordProperty("duration_rate2_s", std::to_string(duration[1]));
+  EXPECT_NEAR(scale[0], 1.0, 0.01);
+  EXPECT_NEAR(scale[1], 0.5, 0.01);
+  // Loose: a stall near the end can only add to the duration.
+  EXPECT_NEAR(duration[1], recorded / 2, 0.1);
 }
 
 TEST_F(Replay, TopicFiltersTimeWindowAndRemap) {

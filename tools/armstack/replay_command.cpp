@@ -180,6 +180,13 @@ Run add_replay_command(CLI::App& app) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::cerr << "replay: " << published << " messages on " << replayer.channels().size()
               << " topics in " << took << " s" << (g_signal.load() ? " (interrupted)" : "") << "\n";
+    if (const replay::ReplayTiming t = replayer.timing(); t.messages > 0) {
+      std::fprintf(stderr,
+                   "replay: sent after their recorded time by p50 %.1f us, p99 %.1f us, max %.1f "
+                   "us (%llu messages)\n",
+                   t.late_p50_us, t.late_p99_us, t.late_max_us,
+                   static_cast<unsigned long long>(t.messages));
+    }
     return kOk;
   };
 }

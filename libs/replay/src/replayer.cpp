@@ -14,6 +14,7 @@
 #include "armstack/dyntype/idl.hpp"
 #include "armstack/log/mcap_reader.hpp"
 #include "armstack/replay/raw_writer.hpp"
+#include "armstack/runtime/latency_histogram.hpp"
 
 namespace armstack::replay {
 
@@ -74,6 +75,7 @@ struct Replayer::Impl {
   Clock::time_point t0;           // when the pass's first message (went) out
   Clock::time_point pause_start;  // while paused
   ReplayProgress progress;
+  runtime::LatencyHistogram lateness;
 
   explicit Impl(ReplayOptions o) : options(std::move(o)) {
     if (!(options.rate > 0) || !std::isfinite(options.rate)) {
@@ -210,6 +212,7 @@ struct Replayer::Impl {
       if (m.log_time > window_end) throw StopIteration{};
       {
         std::unique_lock lock(mutex);
+        const bool sets_clock = first;
         if (first) {
           first = false;
           base = m.log_time;
@@ -236,7 +239,12 @@ struct Replayer::Impl {
           }
           const auto target = at();
           const auto now = Clock::now();
-          if (now >= target) break;
+          if (now >= target) {
+            if (!sets_clock) {
+              lateness.add(std::chrono::duration<double, std::micro>(now - target).count());
+            }
+            break;
+          }
           if (target - now > options.spin) {
             cv.wait_until(lock, target - options.spin);
             continue;
@@ -340,6 +348,12 @@ void Replayer::stop() {
 ReplayProgress Replayer::progress() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->progress;
+}
+
+ReplayTiming Replayer::timing() const {
+  std::lock_guard lock(impl_->mutex);
+  const runtime::LatencyHistogram& h = impl_->lateness;
+  return {h.count(), h.percentile_us(0.5), h.percentile_us(0.99), h.max_us()};
 }
 
 const std::vector<ChannelSummary>& Replayer::channels() const {

@@ -58,8 +58,9 @@ struct ReplayOptions {
   // Start paused (the CLI's step-through mode).
   bool start_paused = false;
   // Sleep until this long before a message is due, then busy-wait, for a
-  // host whose wake-ups are late. Costs up to `spin` of CPU per message; on
-  // the 2-core VM bench_record ran on it moved only the median (README).
+  // host whose wake-ups are late. Costs up to `spin` of CPU per message (a
+  // 1 kHz topic with 300 us: 30 % of a core); see the README for what it
+  // buys on the 2-core VM bench_record ran on.
   std::chrono::nanoseconds spin{0};
 };
 
@@ -71,6 +72,16 @@ struct ReplayProgress {
   uint32_t pass = 1;       // 1, 2, ... with loop
   bool paused = false;
   bool finished = false;
+};
+
+// How late messages went out: the time from when each was due to just
+// before its write. Not counted: the first message of each pass (it sets
+// the clock) and messages sent by step().
+struct ReplayTiming {
+  uint64_t messages = 0;
+  double late_p50_us = 0;
+  double late_p99_us = 0;
+  double late_max_us = 0;
 };
 
 struct ChannelSummary {
@@ -102,6 +113,7 @@ class Replayer {
   void stop();
 
   [[nodiscard]] ReplayProgress progress() const;
+  [[nodiscard]] ReplayTiming timing() const;  // over all passes so far
   [[nodiscard]] const std::vector<ChannelSummary>& channels() const;
   // Channels of the file that were not replayed and why (filtered, no schema, ...).
   [[nodiscard]] const std::vector<std::string>& skipped() const;
