@@ -12,22 +12,29 @@
 //   recorder  a Recorder writing bench-logs/record_<size>.mcap (zstd chunks)
 // Rate = samples / (last - first reception); MB/s counts the serialized
 // sample; CPU % = this process's user+system time / wall time of the phase;
+// CPU per sample = this process's and the publisher's CPU time / samples
+// received (the two share two cores, so the rates follow it);
 // ratio = recorder samples/s / raw samples/s. The phases alternate (raw,
 // recorder, raw, …) --repeats times per size and the medians are compared:
 // on a shared 2-core machine one raw phase alone varies by 3x.
 //
 // Replay timing: a forked publisher (`--publish-paced DOMAIN SECONDS`) sends
 // one 64 B sample per millisecond, sleeping to absolute times, while a
-// Recorder records it; a forked replayer (`--replay FILE DOMAIN`, the
-// Replayer of libs/replay) then republishes the file into another domain and
-// a raw reader here timestamps each arrival. Error per consecutive pair of
-// samples = |arrival interval - recorded interval|. The peer, from the same
-// recording: |recorded interval - source-timestamp interval|, how much DDS
-// delivery from a live publisher to the recorder itself varies the spacing
-// on this machine (the replay adds its own sleeping on top).
+// Recorder records it; a forked replayer (`--replay FILE DOMAIN SPIN_US OUT`,
+// the Replayer of libs/replay) then republishes the file into another domain
+// and a raw reader here timestamps each arrival, --replay-repeats times for
+// each --replay-spin-us value (default 0, the Replayer's default of sleeping
+// only, 100 and 300). Error per consecutive pair of samples = |arrival interval -
+// recorded interval|; the replayer's CPU time and its own account of how late
+// it sent each message (Replayer::timing, written to OUT) are reported per
+// spin. The peer,
+// from the same recording: |recorded interval - source-timestamp interval|,
+// how much DDS delivery from a live publisher to the recorder itself varies
+// the spacing on this machine (the replay adds its own sleeping on top).
 //
 // Usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D]
-//                     [--replay-seconds S] [--replay-spin-us N] [--sizes B,B,...]
+//                     [--replay-seconds S] [--replay-spin-us N,N,...]
+//                     [--replay-repeats N] [--sizes B,B,...]
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 #include <sys/resource.h>
@@ -44,6 +51,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -159,14 +167,23 @@ int publish_paced(uint32_t domain, double seconds) {
   return 0;
 }
 
-int replay(const std::string& file, uint32_t domain, long spin_us) {
+// Replays `file` and writes the Replayer's own timing (how late each message
+// went out) to `timing_out` as JSON.
+int replay(const std::string& file, uint32_t domain, long spin_us, const std::string& timing_out) {
   armstack::replay::ReplayOptions o;
   o.file = file;
   o.domain = domain;
-  if (spin_us >= 0) o.spin = std::chrono::microseconds(spin_us);
+  o.spin = std::chrono::microseconds(std::max(0L, spin_us));
   o.wait_for_readers = std::chrono::seconds(10);
   armstack::replay::Replayer replayer(o);
-  return replayer.run() > 0 ? 0 : 1;
+  const uint64_t published = replayer.run();
+  const armstack::replay::ReplayTiming t = replayer.timing();
+  std::ofstream(timing_out) << nlohmann::ordered_json{
+      {"messages", t.messages},
+      {"p50_us", t.late_p50_us},
+      {"p99_us", t.late_p99_us},
+      {"max_us", t.late_max_us}}.dump();
+  return published > 0 ? 0 : 1;
 }
 
 pid_t spawn(const char* self, std::vector<std::string> args) {
@@ -186,10 +203,20 @@ pid_t spawn_publisher(const char* self, uint32_t domain, uint32_t size, double s
       self, {"--publish", std::to_string(domain), std::to_string(size), std::to_string(seconds)});
 }
 
-int wait_child(pid_t pid) {
+struct ChildExit {
+  int code = -1;
+  double cpu_seconds = 0;  // the child's user + system time
+};
+
+ChildExit wait_child(pid_t pid) {
   int status = 0;
-  (void)waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  rusage u{};
+  ChildExit e;
+  if (wait4(pid, &status, 0, &u) != pid) return e;
+  e.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  e.cpu_seconds = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+                  static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
+  return e;
 }
 
 struct Result {
@@ -198,7 +225,15 @@ struct Result {
   uint64_t queue_dropped = 0;  // recorder only: part of lost
   uint64_t bytes = 0;
   double seconds = 0;
-  double cpu_percent = 0;
+  double cpu_percent = 0;  // this (receiving) process, of one core
+  double cpu_seconds = 0;  // this process, over the phase
+  double publisher_cpu_seconds = 0;
+  // Both processes' CPU time per received sample: with the publisher and
+  // the receiver sharing two cores, the rates follow it.
+  [[nodiscard]] double cpu_us_per_sample() const {
+    return samples > 0 ? (cpu_seconds + publisher_cpu_seconds) / static_cast<double>(samples) * 1e6
+                       : 0;
+  }
   [[nodiscard]] double rate() const {
     return seconds > 0 ? static_cast<double>(samples) / seconds : 0;
   }
@@ -264,11 +299,13 @@ Result run_raw(const char* self, uint32_t domain, uint32_t size, double seconds)
   dds_delete_listener(l);
   dds_delete_qos(q);
   const pid_t pub = spawn_publisher(self, domain, size, seconds);
-  wait_child(pub);
+  const ChildExit publisher = wait_child(pub);
   std::this_thread::sleep_for(100ms);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   Result r;
-  r.cpu_percent = 100.0 * (cpu_seconds() - cpu0) / wall;
+  r.cpu_seconds = cpu_seconds() - cpu0;
+  r.cpu_percent = 100.0 * r.cpu_seconds / wall;
+  r.publisher_cpu_seconds = publisher.cpu_seconds;
   (void)dds_delete(reader);
   r.samples = raw.samples;
   r.bytes = raw.bytes;
@@ -289,11 +326,13 @@ Result run_recorder(const char* self, uint32_t domain, uint32_t size, double sec
   {
     armstack::recording::Recorder recorder(participant, o);
     const pid_t pub = spawn_publisher(self, domain, size, seconds);
-    wait_child(pub);
+    const ChildExit publisher = wait_child(pub);
     recorder.stop();  // drains the queue and closes the file
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.cpu_percent = 100.0 * (cpu_seconds() - cpu0) / wall;
+    r.cpu_seconds = cpu_seconds() - cpu0;
+    r.cpu_percent = 100.0 * r.cpu_seconds / wall;
+    r.publisher_cpu_seconds = publisher.cpu_seconds;
     const auto losses = recorder.losses();
     r.lost = losses.total();
     r.queue_dropped = losses.queue_dropped();
@@ -329,8 +368,44 @@ struct ArrivalReader {
   }
 };
 
+// One replay of `file` into `domain` with `spin_us` of busy-waiting: the
+// arrival time of each seq and the replayer's CPU time.
+struct ReplayRun {
+  std::map<uint64_t, int64_t> arrivals;
+  double replayer_cpu_seconds = 0;
+  nlohmann::ordered_json replayer_lateness;  // the Replayer's own ReplayTiming
+};
+
+ReplayRun replay_once(const char* self, uint32_t domain, long spin_us, const std::string& file) {
+  ArrivalReader rx;
+  ReplayRun run;
+  armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
+  const dds_entity_t topic = dds_create_topic(participant.handle(), &armstack_BenchPayload_desc,
+                                              kPacedTopic, nullptr, nullptr);
+  dds_qos_t* q = bench_qos();
+  dds_listener_t* l = dds_create_listener(&rx);
+  dds_lset_data_available(l, &ArrivalReader::on_data);
+  const dds_entity_t reader = dds_create_reader(participant.handle(), topic, q, l);
+  dds_delete_listener(l);
+  dds_delete_qos(q);
+  const std::string timing_file = file + ".timing.json";
+  std::filesystem::remove(timing_file);
+  run.replayer_cpu_seconds = wait_child(spawn(self, {"--replay", file, std::to_string(domain),
+                                                     std::to_string(spin_us), timing_file}))
+                                 .cpu_seconds;
+  if (std::ifstream in(timing_file); in) run.replayer_lateness = nlohmann::ordered_json::parse(in);
+  std::this_thread::sleep_for(100ms);
+  (void)dds_delete(reader);  // waits for a listener still running
+  std::lock_guard lock(rx.mutex);
+  run.arrivals = std::move(rx.arrivals);
+  return run;
+}
+
+// Records a 1 kHz publisher once, then replays the file `repeats` times with
+// each of `spins_us` in turn (alternating, so drifts of the machine hit all).
 nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, double seconds,
-                                         long spin_us, const std::string& file) {
+                                         const std::vector<long>& spins_us, int repeats,
+                                         const std::string& file) {
   {
     armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
     armstack::recording::RecorderOptions o;
@@ -352,25 +427,14 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
       recorded.emplace(*seq, Times{m.log_time, m.publish_time});
     }
   });
-
-  const uint32_t target = domain + 1;
-  ArrivalReader rx;
-  {
-    armstack::dds::Participant participant(armstack::dds::DomainOptions{target, {}});
-    const dds_entity_t topic = dds_create_topic(participant.handle(), &armstack_BenchPayload_desc,
-                                                kPacedTopic, nullptr, nullptr);
-    dds_qos_t* q = bench_qos();
-    dds_listener_t* l = dds_create_listener(&rx);
-    dds_lset_data_available(l, &ArrivalReader::on_data);
-    const dds_entity_t reader = dds_create_reader(participant.handle(), topic, q, l);
-    dds_delete_listener(l);
-    dds_delete_qos(q);
-    wait_child(spawn(self, {"--replay", file, std::to_string(target), std::to_string(spin_us)}));
-    std::this_thread::sleep_for(100ms);
-    (void)dds_delete(reader);
-  }
-
-  std::vector<double> source_us, replay_us;
+  const double recorded_seconds = recorded.empty()
+                                      ? 0
+                                      : static_cast<double>(recorded.rbegin()->second.log_time -
+                                                            recorded.begin()->second.log_time) *
+                                            1e-9;
+  // Consecutive recorded pairs: (seq, recorded interval in ns).
+  std::vector<std::pair<uint64_t, double>> pairs;
+  std::vector<double> source_us;
   for (auto it = recorded.begin(); it != recorded.end(); ++it) {
     const auto next = std::next(it);
     if (next == recorded.end() || next->first != it->first + 1) continue;
@@ -378,31 +442,82 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
     const double published_ns =
         static_cast<double>(next->second.publish_time - it->second.publish_time);
     source_us.push_back(std::abs(recorded_ns - published_ns) * 1e-3);
-    std::lock_guard lock(rx.mutex);
-    const auto a = rx.arrivals.find(it->first), b = rx.arrivals.find(next->first);
-    if (a == rx.arrivals.end() || b == rx.arrivals.end()) continue;
-    replay_us.push_back(std::abs(static_cast<double>(b->second - a->second) - recorded_ns) * 1e-3);
+    pairs.emplace_back(it->first, recorded_ns);
   }
+
+  struct SpinResult {
+    std::vector<double> p50, p99, max, cpu_percent, late_p99;
+    bool all_received = true;
+  };
+  std::map<long, SpinResult> by_spin;
+  nlohmann::ordered_json runs = nlohmann::ordered_json::array();
+  const uint32_t target = domain + 1;
+  for (int k = 0; k < repeats; ++k) {
+    for (long spin : spins_us) {
+      const ReplayRun run = replay_once(self, target, spin, file);
+      std::vector<double> replay_us;
+      for (const auto& [seq, recorded_ns] : pairs) {
+        const auto a = run.arrivals.find(seq), b = run.arrivals.find(seq + 1);
+        if (a == run.arrivals.end() || b == run.arrivals.end()) continue;
+        replay_us.push_back(std::abs(static_cast<double>(b->second - a->second) - recorded_ns) *
+                            1e-3);
+      }
+      const double cpu_percent =
+          recorded_seconds > 0 ? 100.0 * run.replayer_cpu_seconds / recorded_seconds : 0;
+      SpinResult& r = by_spin[spin];
+      r.p50.push_back(percentile(replay_us, 0.5));
+      r.p99.push_back(percentile(replay_us, 0.99));
+      r.max.push_back(percentile(replay_us, 1.0));
+      r.cpu_percent.push_back(cpu_percent);
+      if (run.replayer_lateness.contains("p99_us")) {
+        r.late_p99.push_back(run.replayer_lateness["p99_us"].get<double>());
+      }
+      r.all_received = r.all_received && run.arrivals.size() == recorded.size();
+      nlohmann::ordered_json j = error_json(replay_us);
+      j["spin_us"] = spin;
+      j["received"] = run.arrivals.size();
+      j["replayer_cpu_percent"] = cpu_percent;
+      j["replayer_late"] = run.replayer_lateness;
+      runs.push_back(j);
+    }
+  }
+
   nlohmann::ordered_json out;
-  out["spin_us"] = spin_us >= 0 ? spin_us
-                                : std::chrono::duration_cast<std::chrono::microseconds>(
-                                      armstack::replay::ReplayOptions{}.spin)
-                                      .count();
   out["recorded"] = recorded.size();
-  out["replayed_received"] = rx.arrivals.size();
-  out["replay_error"] = error_json(replay_us);
+  out["recorded_seconds"] = recorded_seconds;
   out["source_pacing_error"] = error_json(source_us);
-  const double source_p99 = percentile(source_us, 0.99);
-  out["p99_ratio_to_source"] = source_p99 > 0 ? percentile(replay_us, 0.99) / source_p99 : 0;
-  out["goal_met"] = !replay_us.empty() && rx.arrivals.size() == recorded.size() &&
-                    percentile(replay_us, 0.99) < 200;
+  nlohmann::ordered_json spins = nlohmann::ordered_json::array();
+  std::optional<long> meets;
+  const auto median = [](const std::vector<double>& v) { return percentile(v, 0.5); };
+  for (long spin : spins_us) {
+    const SpinResult& r = by_spin[spin];
+    const bool met = r.all_received && !r.p99.empty() && median(r.p99) < 200;
+    if (met && !meets) meets = spin;
+    spins.push_back({{"spin_us", spin},
+                     {"p50_us", median(r.p50)},
+                     {"p99_us", median(r.p99)},
+                     {"max_us", median(r.max)},
+                     {"p99_us_of_each_run", r.p99},
+                     {"replayer_cpu_percent", median(r.cpu_percent)},
+                     {"replayer_late_p99_us", median(r.late_p99)},
+                     {"all_received", r.all_received},
+                     {"goal_met", met}});
+  }
+  out["by_spin"] = spins;  // medians over the runs
+  out["runs"] = runs;
+  out["goal_met_with_spin_us"] = meets ? nlohmann::ordered_json(*meets) : nullptr;
+  out["goal_met"] = meets.has_value();
   return out;
 }
 
 nlohmann::ordered_json to_json(const Result& r) {
-  return {{"samples", r.samples}, {"samples_per_s", r.rate()},
-          {"mb_per_s", r.mbps()}, {"cpu_percent", r.cpu_percent},
-          {"lost", r.lost},       {"seconds", r.seconds}};
+  return {{"samples", r.samples},
+          {"samples_per_s", r.rate()},
+          {"mb_per_s", r.mbps()},
+          {"cpu_percent", r.cpu_percent},
+          {"cpu_us_per_sample", r.cpu_us_per_sample()},
+          {"lost", r.lost},
+          {"seconds", r.seconds}};
 }
 
 }  // namespace
@@ -411,8 +526,8 @@ static int run(int argc, char** argv) {
   if (argc == 4 && std::strcmp(argv[1], "--publish-paced") == 0) {
     return publish_paced(static_cast<uint32_t>(std::stoul(argv[2])), std::stod(argv[3]));
   }
-  if (argc == 5 && std::strcmp(argv[1], "--replay") == 0) {
-    return replay(argv[2], static_cast<uint32_t>(std::stoul(argv[3])), std::stol(argv[4]));
+  if (argc == 6 && std::strcmp(argv[1], "--replay") == 0) {
+    return replay(argv[2], static_cast<uint32_t>(std::stoul(argv[3])), std::stol(argv[4]), argv[5]);
   }
   if (argc == 5 && std::strcmp(argv[1], "--publish") == 0) {
     return publish(static_cast<uint32_t>(std::stoul(argv[2])),
@@ -423,7 +538,8 @@ static int run(int argc, char** argv) {
   int repeats = 3;
   std::optional<uint32_t> domain_option;
   double replay_seconds = 5.0;
-  long replay_spin_us = -1;  // the Replayer's default
+  std::vector<long> replay_spins_us{0, 100, 300};  // 0: sleeping only, the Replayer's default
+  int replay_repeats = 3;
   std::vector<uint32_t> sizes_to_run{64u, 1024u, 16384u};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -444,10 +560,17 @@ static int run(int argc, char** argv) {
         sizes_to_run.push_back(static_cast<uint32_t>(std::stoul(item)));
       }
     } else if (a == "--replay-spin-us" && i + 1 < argc) {
-      replay_spin_us = std::stol(argv[++i]);
+      replay_spins_us.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string item; std::getline(list, item, ',');) {
+        replay_spins_us.push_back(std::stol(item));
+      }
+    } else if (a == "--replay-repeats" && i + 1 < argc) {
+      replay_repeats = std::max(1, std::stoi(argv[++i]));
     } else {
       std::cerr << "usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D] "
-                   "[--replay-seconds S] [--replay-spin-us N] [--sizes 64,1024,16384]\n";
+                   "[--replay-seconds S] [--replay-spin-us N,N,...] [--replay-repeats N] "
+                   "[--sizes 64,1024,16384]\n";
       return 2;
     }
   }
@@ -506,26 +629,31 @@ static int run(int argc, char** argv) {
     sizes.push_back(s);
     if (!json) {
       std::printf(
-          "%6u B  raw %9.0f/s %8.1f MB/s cpu %5.1f%% lost %llu | recorder %9.0f/s %8.1f MB/s "
-          "cpu %5.1f%% lost %llu | ratio %.3f\n",
-          size, raw.rate(), raw.mbps(), raw.cpu_percent, static_cast<unsigned long long>(raw.lost),
-          rec.rate(), rec.mbps(), rec.cpu_percent, static_cast<unsigned long long>(rec.lost),
-          ratio);
+          "%6u B  raw %9.0f/s %8.1f MB/s cpu %5.1f%% %.2f us/sample lost %llu | recorder %9.0f/s "
+          "%8.1f MB/s cpu %5.1f%% %.2f us/sample lost %llu | ratio %.3f\n",
+          size, raw.rate(), raw.mbps(), raw.cpu_percent, raw.cpu_us_per_sample(),
+          static_cast<unsigned long long>(raw.lost), rec.rate(), rec.mbps(), rec.cpu_percent,
+          rec.cpu_us_per_sample(), static_cast<unsigned long long>(rec.lost), ratio);
     }
   }
   out["sizes"] = sizes;
-  out["replay_timing"] = run_replay_timing(argv[0], domain, replay_seconds, replay_spin_us,
-                                           (dir / "replay_timing.mcap").string());
+  out["replay_timing"] = run_replay_timing(argv[0], domain, replay_seconds, replay_spins_us,
+                                           replay_repeats, (dir / "replay_timing.mcap").string());
   ok = ok && out["replay_timing"]["goal_met"].get<bool>();
   if (!json) {
     const auto& t = out["replay_timing"];
-    std::printf(
-        "replay timing (%s intervals): error p50 %.1f us p99 %.1f us max %.1f us | source pacing "
-        "p99 %.1f us | %s of %s received\n",
-        t["replay_error"]["intervals"].dump().c_str(), t["replay_error"]["p50_us"].get<double>(),
-        t["replay_error"]["p99_us"].get<double>(), t["replay_error"]["max_us"].get<double>(),
-        t["source_pacing_error"]["p99_us"].get<double>(), t["replayed_received"].dump().c_str(),
-        t["recorded"].dump().c_str());
+    std::printf("replay timing, %s intervals: source pacing (live delivery) p99 %.1f us\n",
+                t["source_pacing_error"]["intervals"].dump().c_str(),
+                t["source_pacing_error"]["p99_us"].get<double>());
+    for (const auto& spin : t["by_spin"]) {
+      std::printf(
+          "  spin %5ld us: error p50 %.1f us p99 %.1f us max %.1f us; replayer sent late by p99 "
+          "%.1f us, cpu %.0f%%%s\n",
+          spin["spin_us"].get<long>(), spin["p50_us"].get<double>(), spin["p99_us"].get<double>(),
+          spin["max_us"].get<double>(), spin["replayer_late_p99_us"].get<double>(),
+          spin["replayer_cpu_percent"].get<double>(),
+          spin["all_received"].get<bool>() ? "" : " (samples missing)");
+    }
   }
   out["goal_met"] = ok;
   if (json) std::cout << out.dump() << "\n";
