@@ -8,12 +8,12 @@
 // recorded bytes. Readers of the compiled type (here or in other processes)
 // and other DDS implementations match by type name.
 //
-// Type information: the sertype carries none (no TypeInformation/TypeMap).
-// In 0.10.2 a reader with type information matches a writer without it by
-// type name alone (tested in tests/integration/test_replay.cpp), so nothing
-// is built from the model. Consequence: tools that discover types from a
-// writer's type information (`armstack topic echo`, generic recorders) see
-// replayed topics only when another writer of the same topic offers it.
+// Type information: the sertype announces the TypeInformation/TypeMapping
+// the recorder kept in the channel metadata (RawWriterOptions), so tools
+// that discover types from a writer (`armstack topic echo`, a second
+// recorder) see replayed topics as they saw the original. A log without them
+// still replays: in 0.10.2 a reader with type information matches a writer
+// without it by type name alone (tested in tests/integration/test_replay.cpp).
 //
 // Keys: for keyed topics the key fields (top-level @key members; uint32 and
 // string in the armstack types, any integer, enum or string accepted) are
