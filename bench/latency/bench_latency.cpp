@@ -935,11 +935,12 @@ int run(const Options& o) {
 }  // namespace armstack::bench
 
 int main(int argc, char** argv) {
-  armstack::bench::program_name() = "bench_latency";
-  int code = 0;
-  const auto options = armstack::bench::parse(argc, argv, code);
-  if (!options) return code;
+  // Everything inside the try, option setup included: nothing escapes main.
   try {
+    armstack::bench::program_name() = "bench_latency";
+    int code = 0;
+    const auto options = armstack::bench::parse(argc, argv, code);
+    if (!options) return code;
     if (options->echo_domain) return armstack::bench::run_echo(*options->echo_domain);
     return armstack::bench::run(*options);
   } catch (const std::exception& e) {

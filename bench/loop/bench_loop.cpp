@@ -262,7 +262,9 @@ int run(const Options& o) {
 }  // namespace
 }  // namespace armstack::bench
 
-int main(int argc, char** argv) {
+namespace {
+
+int run_command_line(int argc, char** argv) {
   armstack::bench::program_name() = "bench_loop";
   armstack::bench::Options o;
   CLI::App app("bench_loop: 1 kHz loop period jitter and CPU, idle and with the other core loaded");
@@ -279,10 +281,17 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   if (*domain_option) o.domain = domain;
+  if (o.bare_loop_seconds > 0) return armstack::bench::run_bare_loop(o.bare_loop_seconds);
+  if (o.burn_seconds > 0) return armstack::bench::run_burn(o.burn_seconds);
+  return armstack::bench::run(o);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Everything inside the try, option setup included: nothing escapes main.
   try {
-    if (o.bare_loop_seconds > 0) return armstack::bench::run_bare_loop(o.bare_loop_seconds);
-    if (o.burn_seconds > 0) return armstack::bench::run_burn(o.burn_seconds);
-    return armstack::bench::run(o);
+    return run_command_line(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "bench_loop: " << e.what() << "\n";
     return 1;

@@ -373,7 +373,7 @@ struct ArrivalReader {
 struct ReplayRun {
   std::map<uint64_t, int64_t> arrivals;
   double replayer_cpu_seconds = 0;
-  nlohmann::ordered_json replayer_lateness;  // the Replayer's own ReplayTiming
+  std::optional<armstack::replay::ReplayTiming> replayer_lateness;  // the Replayer's own account
 };
 
 ReplayRun replay_once(const char* self, uint32_t domain, long spin_us, const std::string& file) {
@@ -393,7 +393,12 @@ ReplayRun replay_once(const char* self, uint32_t domain, long spin_us, const std
   run.replayer_cpu_seconds = wait_child(spawn(self, {"--replay", file, std::to_string(domain),
                                                      std::to_string(spin_us), timing_file}))
                                  .cpu_seconds;
-  if (std::ifstream in(timing_file); in) run.replayer_lateness = nlohmann::ordered_json::parse(in);
+  if (std::ifstream in(timing_file); in) {
+    const auto j = nlohmann::ordered_json::parse(in);
+    run.replayer_lateness = armstack::replay::ReplayTiming{
+        j.at("messages").get<uint64_t>(), j.at("p50_us").get<double>(),
+        j.at("p99_us").get<double>(), j.at("max_us").get<double>()};
+  }
   std::this_thread::sleep_for(100ms);
   (void)dds_delete(reader);  // waits for a listener still running
   std::lock_guard lock(rx.mutex);
@@ -469,15 +474,18 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
       r.p99.push_back(percentile(replay_us, 0.99));
       r.max.push_back(percentile(replay_us, 1.0));
       r.cpu_percent.push_back(cpu_percent);
-      if (run.replayer_lateness.contains("p99_us")) {
-        r.late_p99.push_back(run.replayer_lateness["p99_us"].get<double>());
-      }
+      if (run.replayer_lateness) r.late_p99.push_back(run.replayer_lateness->late_p99_us);
       r.all_received = r.all_received && run.arrivals.size() == recorded.size();
       nlohmann::ordered_json j = error_json(replay_us);
       j["spin_us"] = spin;
       j["received"] = run.arrivals.size();
       j["replayer_cpu_percent"] = cpu_percent;
-      j["replayer_late"] = run.replayer_lateness;
+      if (const auto& late = run.replayer_lateness) {
+        j["replayer_late"] = {{"messages", late->messages},
+                              {"p50_us", late->late_p50_us},
+                              {"p99_us", late->late_p99_us},
+                              {"max_us", late->late_max_us}};
+      }
       runs.push_back(j);
     }
   }
