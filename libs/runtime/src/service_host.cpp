@@ -136,11 +136,8 @@ int run_services_main(int argc, char** argv, const std::string& program,
       if (chosen) services.push_back(entry);
     }
     dds::DomainOptions domain_options{domain, read_dds_config(dds_config_path)};
-    // Cyclone's threads under SCHED_FIFO too, when a loop will be: else a
-    // loop's write or take can wait behind an ordinary busy process.
-    const bool has_loop = std::any_of(services.begin(), services.end(), [](const auto& e) {
-      return e.name == "controller" || e.name == "motor_driver";
-    });
+    const bool has_loop = std::any_of(services.begin(), services.end(),
+                                      [](const ServiceEntry& e) { return e.fixed_rate_loop; });
     domain_options.realtime_threads =
         has_loop && realtime != RealtimeMode::off && realtime_allowed();
     participant = std::make_unique<dds::Participant>(domain_options);

@@ -6,5 +6,6 @@ int main(int argc, char** argv) {
       argc, argv, "controller",
       {{"controller",
         [](const auto& ctx) { return std::make_unique<armstack::services::Controller>(ctx); },
-        {}}});
+        {},
+        /*fixed_rate_loop=*/true}});
 }

@@ -6,5 +6,6 @@ int main(int argc, char** argv) {
       argc, argv, "motor_driver",
       {{"motor_driver",
         [](const auto& ctx) { return std::make_unique<armstack::services::MotorDriver>(ctx); },
-        {}}});
+        {},
+        /*fixed_rate_loop=*/true}});
 }

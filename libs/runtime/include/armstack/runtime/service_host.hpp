@@ -17,6 +17,10 @@ struct ServiceEntry {
   ServiceFactory make;
   // Whether the service exists for this robot (e.g. a gripper); null: always.
   std::function<bool(const config::RobotConfig&)> applies;
+  // Runs a FixedRateLoop: a process hosting one runs Cyclone's receive,
+  // event and delivery threads SCHED_FIFO too (when real time is allowed),
+  // so the loop's writes and takes never wait behind an ordinary process.
+  bool fixed_rate_loop = false;
 };
 
 // Parses --robot, --domain, --dds-config, --joints, --log-level; builds the
