@@ -25,9 +25,16 @@ armstack_add_gtest(NAME test_integration_recording SOURCES test_recording.cpp
 add_dependencies(test_integration_recording armstack armstack_planner armstack_ik
   armstack_controller armstack_motor_driver armstack_gripper)
 
+# Keyed test types for the replay's key hash checks, compiled once like idl/.
+idlc_generate(TARGET replay_keys_idl_gen FILES replay_keys.idl DEFAULT_EXTENSIBILITY final)
+add_library(replay_keys_topics STATIC)
+target_link_libraries(replay_keys_topics PRIVATE replay_keys_idl_gen PUBLIC CycloneDDS::ddsc)
+target_include_directories(replay_keys_topics PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+set_target_properties(replay_keys_topics PROPERTIES LINKER_LANGUAGE C)
+
 armstack_add_gtest(NAME test_integration_replay SOURCES test_replay.cpp replay_fixture.cpp
   DEPS armstack::test_support armstack::log armstack::dyntype armstack::replay
-  nlohmann_json::nlohmann_json
+  nlohmann_json::nlohmann_json replay_keys_topics
   LABELS integration TIMEOUT 180)
 add_dependencies(test_integration_replay armstack dyntype_publisher)
 

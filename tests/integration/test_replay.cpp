@@ -17,6 +17,7 @@
 #include "armstack/testing/process.hpp"
 #include "armstack/testing/test_domain.hpp"
 #include "replay_fixture.hpp"
+#include "replay_keys.h"
 
 namespace armstack {
 namespace {
@@ -367,6 +368,117 @@ TEST(RawWriter, OneTypeNameWithTwoTypeInformationsKeepsEach) {
   EXPECT_TRUE(announces(a, armstack_JointState_desc));
   EXPECT_TRUE(announces(b, armstack_GoalStatus_desc));
   EXPECT_EQ(ddsi_sertype_typeinfo(none.sertype()), nullptr);
+}
+
+// The key hash of each sample, from Cyclone's own serdata of the compiled
+// type and from the raw sertype fed the same bytes: equal, with and without
+// forcing MD5; and the same key stream from the type's IDL text (what a
+// replay has). Returns the key streams, to compare instances.
+template <class T>
+std::vector<std::vector<uint8_t>> expect_cyclone_key_hashes(const dds_topic_descriptor_t& desc,
+                                                            const std::vector<T>& samples) {
+  testing::TestDomain domain;
+  dds::Participant participant(dds::DomainOptions{domain.id(), {}});
+  std::string name = std::string("keys/") + desc.m_typename;
+  std::replace(name.begin(), name.end(), ':', '_');  // not allowed in topic names
+  const dds_entity_t topic = dds::check(
+      dds_create_topic(participant.handle(), &desc, name.c_str(), nullptr, nullptr), "topic");
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  const dds::Entity reader(
+      dds::check(dds_create_reader(participant.handle(), topic, q, nullptr), "reader"));
+  const dds::Entity writer(
+      dds::check(dds_create_writer(participant.handle(), topic, q, nullptr), "writer"));
+  dds_delete_qos(q);
+  for (const T& sample : samples) dds::check(dds_write(writer.handle(), &sample), "write");
+
+  replay::RawWriterOptions o;
+  o.topic = name + "_raw";
+  o.type_name = desc.m_typename;
+  const dyntype::TypeLibrary library = dyntype::library_from_entity(topic);
+  o.key.emplace(library);
+  const replay::RawWriter raw(participant.handle(), o);
+  // What a replay builds: the extractor from the IDL text the recorder wrote.
+  dyntype::ParseOptions po;
+  po.top_level = desc.m_typename;
+  const replay::KeyExtractor from_idl(dyntype::parse_idl(dyntype::to_idl(library), po));
+
+  std::vector<std::vector<uint8_t>> streams;
+  ddsi_serdata* data[16] = {};
+  dds_sample_info_t infos[16];
+  const dds_return_t n = dds_takecdr(reader.handle(), data, 16, infos, DDS_ANY_STATE);
+  EXPECT_EQ(n, static_cast<dds_return_t>(samples.size()));
+  for (dds_return_t i = 0; i < n; ++i) {
+    const std::vector<uint8_t> bytes = testing::serdata_bytes(data[i]);
+    ddsrt_iovec_t iov{const_cast<uint8_t*>(bytes.data()),
+                      static_cast<ddsrt_iov_len_t>(bytes.size())};
+    ddsi_serdata* mine = ddsi_serdata_from_ser_iov(raw.sertype(), SDK_DATA, 1, &iov, bytes.size());
+    EXPECT_NE(mine, nullptr) << desc.m_typename << " sample " << i;
+    if (mine == nullptr) continue;
+    for (bool force_md5 : {false, true}) {
+      ddsi_keyhash want{}, got{};
+      ddsi_serdata_get_keyhash(data[i], &want, force_md5);
+      ddsi_serdata_get_keyhash(mine, &got, force_md5);
+      EXPECT_EQ(std::vector<uint8_t>(got.value, got.value + 16),
+                std::vector<uint8_t>(want.value, want.value + 16))
+          << desc.m_typename << " sample " << i << (force_md5 ? " (MD5)" : "");
+    }
+    streams.push_back(o.key->key_stream(bytes));
+    EXPECT_EQ(from_idl.key_stream(bytes), streams.back()) << desc.m_typename << " sample " << i;
+    ddsi_serdata_unref(mine);
+    ddsi_serdata_unref(data[i]);
+  }
+  return streams;
+}
+
+TEST(RawWriter, KeyHashesEqualCyclonesForPrimitiveStructBooleanAndEnumKeys) {
+  const auto cell = [](int16_t row, const char* tag) {
+    replaykeys_Cell c{};
+    c.row = row;
+    std::snprintf(c.tag, sizeof c.tag, "%s", tag);
+    return c;
+  };
+  const auto nested_keyed = [](double value, replaykeys_Cell c, uint64_t number, double weight,
+                               bool flag, replaykeys_Side side) {
+    replaykeys_NestedKeyed k{};
+    k.value = value;
+    k.cell = c;
+    k.serial.number = number;
+    k.serial.weight = weight;
+    k.flag = flag;
+    k.side = side;
+    return k;
+  };
+  const std::vector<replaykeys_NestedKeyed> nested{
+      nested_keyed(1.5, cell(3, "left"), 7, 0.5, true, replaykeys_LEFT),
+      // The same key: value and weight are not in it.
+      nested_keyed(2.5, cell(3, "left"), 7, 9.0, true, replaykeys_LEFT),
+      nested_keyed(1.5, cell(-3, "right"), uint64_t{1} << 40, 0.5, false, replaykeys_RIGHT),
+  };
+  const auto ns = expect_cyclone_key_hashes(replaykeys_NestedKeyed_desc, nested);
+  ASSERT_EQ(ns.size(), 3u);
+  EXPECT_EQ(ns[0], ns[1]);
+  EXPECT_NE(ns[0], ns[2]);
+
+  std::vector<replaykeys_SmallKeyed> small(2);
+  small[0] = {{-2, 0xab, true}, 1};
+  small[1] = {{5, 0x01, false}, 2};
+  const auto ss = expect_cyclone_key_hashes(replaykeys_SmallKeyed_desc, small);
+  ASSERT_EQ(ss.size(), 2u);
+  EXPECT_EQ(ss[0].size(), 4u);
+
+  std::vector<replaykeys_AppendableNestedKeyed> appendable(2);
+  appendable[0].cell = cell(1, "a");
+  appendable[0].stamp = -5;
+  appendable[1].cell = cell(1, "a");
+  appendable[1].stamp = int64_t{1} << 50;
+  (void)expect_cyclone_key_hashes(replaykeys_AppendableNestedKeyed_desc, appendable);
+
+  std::vector<armstack_JointState> states(2);
+  states[0].joint = 1;
+  states[1].joint = 2;
+  (void)expect_cyclone_key_hashes(armstack_JointState_desc, states);
 }
 
 }  // namespace

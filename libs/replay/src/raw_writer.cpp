@@ -98,33 +98,39 @@ dds_data_representation_id_t representation_of(std::span<const std::byte> sample
 
 struct KeyExtractor::Impl {
   struct Key {
-    std::string name;
-    enum class Kind { integer, enumeration, string } kind = Kind::integer;
+    std::vector<std::string> path;  // member names from the top-level struct to the field
+    enum class Kind { integer, boolean, enumeration, string } kind = Kind::integer;
     uint32_t size = 4;  // integers and enums: bytes on the wire
     bool is_signed = false;
     std::map<std::string, int32_t> enumerators;
   };
   dyntype::Codec codec;
-  std::vector<Key> keys;
+  std::vector<Key> keys;  // the key's fields in key-stream order
+  uint64_t max_size = 0;  // of the key stream, for the MD5 decision
   explicit Impl(const dyntype::TypeLibrary& lib) : codec(lib) {}
-};
 
-KeyExtractor::KeyExtractor(const dyntype::TypeLibrary& library) {
-  auto impl = std::make_shared<Impl>(library);
-  uint64_t max_size = 0;
-  for (const dyntype::Member& m : library.top().members) {
-    if (!m.key) continue;
-    Impl::Key key;
-    key.name = m.name;
-    const dyntype::TypeRef& t = library.resolve(m.type);
+  // Adds `member` (of type `type`) under `path`: a leaf field, or a struct
+  // whose @key members (all of its members when none is marked) are the key,
+  // recursively, in declaration order.
+  void add(const dyntype::TypeLibrary& library, std::vector<std::string> path,
+           const dyntype::TypeRef& declared) {
+    const std::string where = [&] {
+      std::string dotted;
+      for (const auto& p : path) dotted += (dotted.empty() ? "" : ".") + p;
+      return "key member " + dotted + " of " + library.top_level;
+    }();
+    const dyntype::TypeRef& t = library.resolve(declared);
     using K = dyntype::TypeRef::Kind;
     using P = dyntype::Primitive;
+    Key key;
+    key.path = std::move(path);
     if (t.kind() == K::string) {
-      key.kind = Impl::Key::Kind::string;
+      key.kind = Key::Kind::string;
       max_size = (max_size + 3) / 4 * 4;
       max_size += t.bound() == 0 ? std::numeric_limits<uint32_t>::max() : 4u + t.bound() + 1u;
     } else if (t.kind() == K::primitive && t.primitive_kind() != P::float32 &&
                t.primitive_kind() != P::float64) {
+      key.kind = t.primitive_kind() == P::boolean ? Key::Kind::boolean : Key::Kind::integer;
       key.size = dyntype::wire_size(t.primitive_kind());
       key.is_signed = t.primitive_kind() == P::int8 || t.primitive_kind() == P::int16 ||
                       t.primitive_kind() == P::int32 || t.primitive_kind() == P::int64 ||
@@ -132,23 +138,41 @@ KeyExtractor::KeyExtractor(const dyntype::TypeLibrary& library) {
       const uint32_t align = std::min(key.size, 4u);
       max_size = (max_size + align - 1) / align * align + key.size;
     } else if (t.kind() == K::named) {
-      const auto* e = std::get_if<dyntype::EnumType>(&library.at(t.name()));
-      if (e == nullptr) {
-        throw dyntype::Error("key member " + m.name + " of " + library.top_level +
-                             ": struct keys are not supported");
+      const dyntype::TypeDef& def = library.at(t.name());
+      if (const auto* e = std::get_if<dyntype::EnumType>(&def)) {
+        key.kind = Key::Kind::enumeration;
+        key.size = e->bit_bound <= 8 ? 1 : e->bit_bound <= 16 ? 2 : 4;
+        for (const auto& en : e->enumerators) key.enumerators[en.name] = en.value;
+        max_size = (max_size + key.size - 1) / key.size * key.size + key.size;
+      } else if (const auto* st = std::get_if<dyntype::StructType>(&def)) {
+        const bool marked = std::any_of(st->members.begin(), st->members.end(),
+                                        [](const dyntype::Member& m) { return m.key; });
+        for (const dyntype::Member& m : st->members) {
+          if (marked && !m.key) continue;
+          std::vector<std::string> inner = key.path;
+          inner.push_back(m.name);
+          add(library, std::move(inner), m.type);
+        }
+        return;
+      } else {
+        throw dyntype::Error(where + ": type " + t.to_string() + " is not supported as a key");
       }
-      key.kind = Impl::Key::Kind::enumeration;
-      key.size = e->bit_bound <= 8 ? 1 : e->bit_bound <= 16 ? 2 : 4;
-      for (const auto& en : e->enumerators) key.enumerators[en.name] = en.value;
-      max_size = (max_size + key.size - 1) / key.size * key.size + key.size;
     } else {
-      throw dyntype::Error("key member " + m.name + " of " + library.top_level + ": type " +
-                           t.to_string() + " is not supported as a key");
+      throw dyntype::Error(where + ": type " + t.to_string() +
+                           " is not supported as a key (integers, booleans, enums, strings and "
+                           "structs of them are)");
     }
-    impl->keys.push_back(std::move(key));
+    keys.push_back(std::move(key));
+  }
+};
+
+KeyExtractor::KeyExtractor(const dyntype::TypeLibrary& library) {
+  auto impl = std::make_shared<Impl>(library);
+  for (const dyntype::Member& m : library.top().members) {
+    if (m.key) impl->add(library, {m.name}, m.type);
   }
   if (impl->keys.empty()) throw dyntype::Error(library.top_level + " has no @key member");
-  md5_ = max_size > 16;
+  md5_ = impl->max_size > 16;
   idl_ = dyntype::to_idl(library);
   impl_ = std::move(impl);
 }
@@ -167,26 +191,30 @@ std::vector<uint8_t> KeyExtractor::key_stream(std::span<const uint8_t> sample) c
     }
   };
   for (const Impl::Key& key : impl_->keys) {
-    const auto& field = value.at(key.name);
+    const nlohmann::ordered_json* field = &value;
+    for (const std::string& name : key.path) field = &field->at(name);
     switch (key.kind) {
       case Impl::Key::Kind::string: {
-        const std::string s = field.get<std::string>();
+        const std::string s = field->get<std::string>();
         align(4);
         put_be(s.size() + 1, 4);
         out.insert(out.end(), s.begin(), s.end());
         out.push_back(0);
         break;
       }
+      case Impl::Key::Kind::boolean:
+        out.push_back(field->get<bool>() ? 1 : 0);
+        break;
       case Impl::Key::Kind::enumeration: {
-        const int32_t v =
-            field.is_string() ? key.enumerators.at(field.get<std::string>()) : field.get<int32_t>();
+        const int32_t v = field->is_string() ? key.enumerators.at(field->get<std::string>())
+                                             : field->get<int32_t>();
         align(key.size);
         put_be(static_cast<uint32_t>(v), key.size);
         break;
       }
       case Impl::Key::Kind::integer: {
         const uint64_t v =
-            key.is_signed ? static_cast<uint64_t>(field.get<int64_t>()) : field.get<uint64_t>();
+            key.is_signed ? static_cast<uint64_t>(field->get<int64_t>()) : field->get<uint64_t>();
         align(key.size == 8 && !xcdr2 ? 8 : std::min(key.size, 4u));
         put_be(v, key.size);
         break;

@@ -16,11 +16,13 @@
 // without it by type name alone (tested in tests/integration/test_replay.cpp).
 //
 // Keys: for keyed topics the key fields (top-level @key members; uint32 and
-// string in the armstack types, any integer, enum or string accepted) are
-// read from each sample with the dyntype model, so Cyclone keeps one
-// instance per key (keep-last history per instance, as the original writer
-// did) and the DDSI key hash is the standard one (big-endian XCDR2 key
-// stream, MD5 when the key's maximum size exceeds 16 bytes).
+// string in the armstack types; any integer, boolean, enum or string, and
+// structs of them: a struct's @key members, or all its members when none is
+// marked) are read from each sample with the dyntype model, so Cyclone
+// keeps one instance per key (keep-last history per instance, as the
+// original writer did) and the DDSI key hash is the standard one
+// (big-endian XCDR2 key stream, MD5 when the key's maximum size exceeds 16
+// bytes; tested against Cyclone's own for compiled types).
 #include <dds/dds.h>
 
 #include <chrono>
@@ -52,7 +54,8 @@ bool keyed_from_metadata(const log::StringMap& metadata);
 class KeyExtractor {
  public:
   // Throws dyntype::Error when the top-level struct has no @key member or a
-  // key type other than an integer, enum or string.
+  // key (or a key struct's member) is not an integer, boolean, enum, string
+  // or struct.
   explicit KeyExtractor(const dyntype::TypeLibrary& library);
   [[nodiscard]] std::vector<uint8_t> key_stream(std::span<const uint8_t> sample) const;
   // True when the key stream may exceed 16 bytes, so the key hash is its MD5.
