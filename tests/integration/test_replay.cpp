@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "armstack/log/mcap_reader.hpp"
 #include "armstack/replay/raw_writer.hpp"
 #include "armstack/testing/process.hpp"
 #include "armstack/testing/test_domain.hpp"
@@ -216,6 +217,52 @@ TEST_F(Replay, RateTwoHalvesTheTimeScale) {
   EXPECT_NEAR(scale[1], 0.5, 0.01);
   // Loose: a stall near the end can only add to the duration.
   EXPECT_NEAR(duration[1], recorded / 2, 0.1);
+}
+
+// A keyed sample whose key cannot be read (cut short in the file) is skipped
+// and reported with its topic, time and byte offset; everything else still
+// goes out, and the exit code says not all of it did.
+TEST_F(Replay, UndecodableKeyedSampleIsSkippedAndReported) {
+  const std::string bad = dir_ + "/one_bad.mcap";
+  size_t states = 0;
+  {
+    const log::McapReader in(file_);
+    log::McapWriter out;
+    out.open(bad);
+    std::map<uint16_t, uint16_t> channel;  // in -> out
+    for (const auto& [id, c] : in.channels()) {
+      const log::Schema* schema = in.schema(c.schema_id);
+      const uint16_t sid = schema ? out.add_schema(schema->name, schema->encoding,
+                                                   std::span<const std::byte>(schema->data))
+                                  : 0;
+      channel[id] = out.add_channel(sid, c.topic, c.message_encoding, c.metadata);
+    }
+    in.for_each_message([&](const log::MessageView& m) {
+      std::span<const std::byte> data = m.data;
+      if (in.channels().at(m.channel_id).topic == testing::kJointState && ++states == 10) {
+        data = data.first(6);  // the header and two bytes of the key
+      }
+      out.write_message(channel.at(m.channel_id), m.sequence, m.log_time, m.publish_time, data);
+    });
+    out.close();
+  }
+  ASSERT_GT(states, 10u);
+
+  testing::TestDomain target;
+  Receivers rx(target.id());
+  std::vector<std::string> argv{testing::bin("armstack"),    "replay", bad, "--domain",
+                                std::to_string(target.id()), "--wait", "5"};
+  const auto result = testing::run_command(argv, {}, 60s);
+  EXPECT_EQ(result.exit_code, 1) << result.err;
+  EXPECT_NE(result.err.find("skipped 1 message(s) of arm3r/joint_state whose key could not be "
+                            "read"),
+            std::string::npos)
+      << result.err;
+  EXPECT_NE(result.err.find("offset"), std::string::npos) << result.err;
+  EXPECT_NE(result.err.find("1 message(s) were not replayed"), std::string::npos) << result.err;
+  ASSERT_TRUE(rx.wait_for(log_.messages.size() - 1, 10s)) << rx.total() << "\n" << result.err;
+  EXPECT_EQ(rx.of("joint_state").size(), log_.of(testing::kJointState).size() - 1);
+  EXPECT_EQ(rx.of("goal_status").size(), log_.of(testing::kGoalStatus).size());
 }
 
 TEST_F(Replay, TopicFiltersTimeWindowAndRemap) {

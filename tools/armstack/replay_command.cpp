@@ -180,12 +180,26 @@ Run add_replay_command(CLI::App& app) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::cerr << "replay: " << published << " messages on " << replayer.channels().size()
               << " topics in " << took << " s" << (g_signal.load() ? " (interrupted)" : "") << "\n";
+    uint64_t skipped = 0;
+    for (const replay::SkippedMessages& s : replayer.undecodable()) {
+      skipped += s.count;
+      std::fprintf(stderr,
+                   "replay: skipped %llu message(s) of %s whose key could not be read; the first, "
+                   "at %.6f s into the log: %s\n",
+                   static_cast<unsigned long long>(s.count), s.topic.c_str(), s.first_at_s,
+                   s.first_error.c_str());
+    }
     if (const replay::ReplayTiming t = replayer.timing(); t.messages > 0) {
       std::fprintf(stderr,
                    "replay: sent after their recorded time by p50 %.1f us, p99 %.1f us, max %.1f "
                    "us (%llu messages)\n",
                    t.late_p50_us, t.late_p99_us, t.late_max_us,
                    static_cast<unsigned long long>(t.messages));
+    }
+    if (skipped > 0) {
+      std::cerr << "replay: " << skipped
+                << " message(s) were not replayed (see above); every other one was\n";
+      return kFailure;
     }
     return kOk;
   };

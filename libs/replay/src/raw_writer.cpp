@@ -96,6 +96,15 @@ dds_data_representation_id_t representation_of(std::span<const std::byte> sample
 // ---------------------------------------------------------------------------
 // Key extraction
 
+namespace {
+// "cell.row" for {"cell", "row"}.
+std::string dotted(const std::vector<std::string>& path) {
+  std::string out;
+  for (const auto& p : path) out += (out.empty() ? "" : ".") + p;
+  return out;
+}
+}  // namespace
+
 struct KeyExtractor::Impl {
   struct Key {
     std::vector<std::string> path;  // member names from the top-level struct to the field
@@ -114,11 +123,7 @@ struct KeyExtractor::Impl {
   // recursively, in declaration order.
   void add(const dyntype::TypeLibrary& library, std::vector<std::string> path,
            const dyntype::TypeRef& declared) {
-    const std::string where = [&] {
-      std::string dotted;
-      for (const auto& p : path) dotted += (dotted.empty() ? "" : ".") + p;
-      return "key member " + dotted + " of " + library.top_level;
-    }();
+    const std::string where = "key member " + dotted(path) + " of " + library.top_level;
     const dyntype::TypeRef& t = library.resolve(declared);
     using K = dyntype::TypeRef::Kind;
     using P = dyntype::Primitive;
@@ -191,34 +196,42 @@ std::vector<uint8_t> KeyExtractor::key_stream(std::span<const uint8_t> sample) c
     }
   };
   for (const Impl::Key& key : impl_->keys) {
-    const nlohmann::ordered_json* field = &value;
-    for (const std::string& name : key.path) field = &field->at(name);
-    switch (key.kind) {
-      case Impl::Key::Kind::string: {
-        const std::string s = field->get<std::string>();
-        align(4);
-        put_be(s.size() + 1, 4);
-        out.insert(out.end(), s.begin(), s.end());
-        out.push_back(0);
-        break;
+    try {
+      const nlohmann::ordered_json* field = &value;
+      for (const std::string& name : key.path) field = &field->at(name);
+      switch (key.kind) {
+        case Impl::Key::Kind::string: {
+          const std::string s = field->get<std::string>();
+          align(4);
+          put_be(s.size() + 1, 4);
+          out.insert(out.end(), s.begin(), s.end());
+          out.push_back(0);
+          break;
+        }
+        case Impl::Key::Kind::boolean:
+          out.push_back(field->get<bool>() ? 1 : 0);
+          break;
+        case Impl::Key::Kind::enumeration: {
+          const int32_t v = field->is_string() ? key.enumerators.at(field->get<std::string>())
+                                               : field->get<int32_t>();
+          align(key.size);
+          put_be(static_cast<uint32_t>(v), key.size);
+          break;
+        }
+        case Impl::Key::Kind::integer: {
+          const uint64_t v =
+              key.is_signed ? static_cast<uint64_t>(field->get<int64_t>()) : field->get<uint64_t>();
+          align(key.size == 8 && !xcdr2 ? 8 : std::min(key.size, 4u));
+          put_be(v, key.size);
+          break;
+        }
       }
-      case Impl::Key::Kind::boolean:
-        out.push_back(field->get<bool>() ? 1 : 0);
-        break;
-      case Impl::Key::Kind::enumeration: {
-        const int32_t v = field->is_string() ? key.enumerators.at(field->get<std::string>())
-                                             : field->get<int32_t>();
-        align(key.size);
-        put_be(static_cast<uint32_t>(v), key.size);
-        break;
-      }
-      case Impl::Key::Kind::integer: {
-        const uint64_t v =
-            key.is_signed ? static_cast<uint64_t>(field->get<int64_t>()) : field->get<uint64_t>();
-        align(key.size == 8 && !xcdr2 ? 8 : std::min(key.size, 4u));
-        put_be(v, key.size);
-        break;
-      }
+    } catch (const nlohmann::json::exception& e) {
+      // A decoded sample without the field, or of another shape: as bad as
+      // bytes that do not decode.
+      throw dyntype::DecodeError(0, dotted(key.path), std::string("key not readable: ") + e.what());
+    } catch (const std::out_of_range& e) {  // an enumerator the type does not have
+      throw dyntype::DecodeError(0, dotted(key.path), std::string("key not readable: ") + e.what());
     }
   }
   return out;

@@ -76,6 +76,7 @@ struct Replayer::Impl {
   Clock::time_point pause_start;  // while paused
   ReplayProgress progress;
   runtime::LatencyHistogram lateness;
+  std::map<uint16_t, SkippedMessages> skipped_messages;  // by channel
 
   explicit Impl(ReplayOptions o) : options(std::move(o)) {
     if (!(options.rate > 0) || !std::isfinite(options.rate)) {
@@ -205,6 +206,7 @@ struct Replayer::Impl {
   // Throws StopIteration when stopped or past the window.
   void publish_pass() {
     bool first = true;
+    std::optional<double> late_us;  // of the message about to go out; none: not timed
     uint64_t base = 0;
     reader.for_each_message_in_log_time_order([&](const log::MessageView& m) {
       const auto it = writers.find(m.channel_id);
@@ -213,6 +215,7 @@ struct Replayer::Impl {
       {
         std::unique_lock lock(mutex);
         const bool sets_clock = first;
+        late_us.reset();
         if (first) {
           first = false;
           base = m.log_time;
@@ -241,7 +244,7 @@ struct Replayer::Impl {
           const auto now = Clock::now();
           if (now >= target) {
             if (!sets_clock) {
-              lateness.add(std::chrono::duration<double, std::micro>(now - target).count());
+              late_us = std::chrono::duration<double, std::micro>(now - target).count();
             }
             break;
           }
@@ -261,8 +264,20 @@ struct Replayer::Impl {
           lock.lock();
         }
       }
-      it->second->write(m.data, static_cast<int64_t>(m.publish_time));
+      try {
+        it->second->write(m.data, static_cast<int64_t>(m.publish_time));
+      } catch (const dyntype::DecodeError& e) {
+        std::lock_guard lock(mutex);
+        SkippedMessages& s = skipped_messages[m.channel_id];
+        if (s.count++ == 0) {
+          s.topic = reader.channels().at(m.channel_id).topic;
+          s.first_at_s = double(m.log_time - reader.statistics().message_start_time) * 1e-9;
+          s.first_error = e.what();
+        }
+        return;
+      }
       std::lock_guard lock(mutex);
+      if (late_us) lateness.add(*late_us);  // counted once it went out
       ++progress.published;
       progress.position_s = double(m.log_time - window_start) * 1e-9;
     });
@@ -354,6 +369,13 @@ ReplayTiming Replayer::timing() const {
   std::lock_guard lock(impl_->mutex);
   const runtime::LatencyHistogram& h = impl_->lateness;
   return {h.count(), h.percentile_us(0.5), h.percentile_us(0.99), h.max_us()};
+}
+
+std::vector<SkippedMessages> Replayer::undecodable() const {
+  std::lock_guard lock(impl_->mutex);
+  std::vector<SkippedMessages> out;
+  for (const auto& [id, s] : impl_->skipped_messages) out.push_back(s);
+  return out;
 }
 
 const std::vector<ChannelSummary>& Replayer::channels() const {

@@ -76,12 +76,21 @@ struct ReplayProgress {
 
 // How late messages went out: the time from when each was due to just
 // before its write. Not counted: the first message of each pass (it sets
-// the clock) and messages sent by step().
+// the clock), messages sent by step() and skipped ones.
 struct ReplayTiming {
   uint64_t messages = 0;
   double late_p50_us = 0;
   double late_p99_us = 0;
   double late_max_us = 0;
+};
+
+// Messages of one topic that could not be published (a keyed sample whose
+// key does not decode): skipped, the rest of the log still goes out.
+struct SkippedMessages {
+  std::string topic;  // as recorded
+  uint64_t count = 0;
+  double first_at_s = 0;    // the first one skipped, in seconds from the log's first message
+  std::string first_error;  // why, with the byte offset and field
 };
 
 struct ChannelSummary {
@@ -102,7 +111,8 @@ class Replayer {
   Replayer& operator=(const Replayer&) = delete;
 
   // Publishes until the end (every pass with loop) or stop(). Returns the
-  // number of messages published.
+  // number of messages published. A message whose key cannot be read is
+  // skipped and counted (undecodable()); DDS errors throw.
   uint64_t run();
 
   void pause();
@@ -114,6 +124,8 @@ class Replayer {
 
   [[nodiscard]] ReplayProgress progress() const;
   [[nodiscard]] ReplayTiming timing() const;  // over all passes so far
+  // Per topic, messages skipped because their key could not be read.
+  [[nodiscard]] std::vector<SkippedMessages> undecodable() const;
   [[nodiscard]] const std::vector<ChannelSummary>& channels() const;
   // Channels of the file that were not replayed and why (filtered, no schema, ...).
   [[nodiscard]] const std::vector<std::string>& skipped() const;
