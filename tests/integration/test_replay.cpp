@@ -12,9 +12,11 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "armstack/log/mcap_reader.hpp"
 #include "armstack/replay/raw_writer.hpp"
+#include "armstack/replay/replayer.hpp"
 #include "armstack/testing/process.hpp"
 #include "armstack/testing/test_domain.hpp"
 #include "replay_fixture.hpp"
@@ -263,6 +265,59 @@ TEST_F(Replay, UndecodableKeyedSampleIsSkippedAndReported) {
   ASSERT_TRUE(rx.wait_for(log_.messages.size() - 1, 10s)) << rx.total() << "\n" << result.err;
   EXPECT_EQ(rx.of("joint_state").size(), log_.of(testing::kJointState).size() - 1);
   EXPECT_EQ(rx.of("goal_status").size(), log_.of(testing::kGoalStatus).size());
+}
+
+// The controls a key handler uses, on the Replayer itself: nothing goes out
+// while paused, step() sends exactly one message, resume() continues, --loop
+// starts the log again, and stop() ends run() at once.
+TEST_F(Replay, PausedStepResumeLoopAndStop) {
+  testing::TestDomain target;
+  Receivers rx(target.id());
+  replay::ReplayOptions o;
+  o.file = file_;
+  o.domain = target.id();
+  o.include = "joint_state";
+  o.loop = true;
+  o.start_paused = true;
+  o.wait_for_readers = 5s;
+  replay::Replayer replayer(o);
+  const size_t per_pass = log_.of(testing::kJointState).size();
+  uint64_t published = 0;
+  std::thread runner([&] { published = replayer.run(); });
+  const auto wait_until = [](auto&& done, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (!done()) {
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(5ms);
+    }
+    return true;
+  };
+
+  std::this_thread::sleep_for(400ms);  // discovery, and time to send if it would
+  EXPECT_EQ(rx.total(), 0u) << "sent while paused";
+  EXPECT_TRUE(replayer.progress().paused);
+  for (size_t i = 1; i <= 3; ++i) {
+    replayer.step();
+    EXPECT_TRUE(wait_until([&] { return rx.total() >= i; }, 5s)) << "step " << i;
+    std::this_thread::sleep_for(50ms);
+    EXPECT_EQ(rx.total(), i) << "one message per step";
+  }
+  replayer.resume();
+  EXPECT_TRUE(
+      wait_until([&] { return replayer.progress().pass >= 2 && rx.total() > per_pass; }, 10s))
+      << rx.total() << " of " << per_pass << " per pass";
+  const auto asked = std::chrono::steady_clock::now();
+  replayer.stop();
+  runner.join();
+  const double stop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count();
+  EXPECT_LT(stop_s, 2.5) << "stop() waits only for the acknowledgements (drain, 2 s at most)";
+  EXPECT_GT(published, per_pass);
+  // The second pass sends the same samples again, from the start.
+  std::this_thread::sleep_for(100ms);
+  const auto got = rx.of("joint_state");
+  ASSERT_GT(got.size(), per_pass);
+  EXPECT_EQ(got[per_pass].bytes, got[0].bytes);
 }
 
 TEST_F(Replay, TopicFiltersTimeWindowAndRemap) {

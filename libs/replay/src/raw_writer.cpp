@@ -495,10 +495,16 @@ RawWriter::~RawWriter() {
 }
 
 void RawWriter::write(std::span<const std::byte> sample, int64_t source_time_ns) {
-  std::vector<uint8_t> bytes(sample.size());
-  if (!sample.empty()) std::memcpy(bytes.data(), sample.data(), sample.size());
-  RawSerdata* d =
-      make_serdata(sertype_, SDK_DATA, std::move(bytes), static_cast<uint32_t>(sample.size()));
+  std::vector<uint8_t> bytes;
+  bytes.reserve((sample.size() + 3u) & ~size_t{3});  // the serdata pads to 4
+  const auto* p = reinterpret_cast<const uint8_t*>(sample.data());
+  bytes.assign(p, p + sample.size());
+  write(std::move(bytes), source_time_ns);
+}
+
+void RawWriter::write(std::vector<uint8_t>&& sample, int64_t source_time_ns) {
+  const auto size = static_cast<uint32_t>(sample.size());
+  RawSerdata* d = make_serdata(sertype_, SDK_DATA, std::move(sample), size);
   d->c.statusinfo = 0;
   d->c.timestamp.v = source_time_ns;
   // dds_forwardcdr keeps the timestamp and consumes the reference.

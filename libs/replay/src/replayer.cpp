@@ -3,7 +3,12 @@
 #include <sys/prctl.h>
 
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <functional>
 #include <map>
+#include <optional>
 #include <regex>
 #include <stdexcept>
 #include <thread>
@@ -55,6 +60,94 @@ std::vector<uint8_t> from_hex(const log::StringMap& metadata, const std::string&
   return out;
 }
 struct StopIteration {};  // unwinds the reader's message loop
+
+// Reads the log's messages in log-time order on a thread of its own, a few
+// chunks ahead of the one publishing them: loading a chunk (read,
+// decompress, CRC, index) takes hundreds of microseconds for 1 MiB and
+// would otherwise delay the message due next.
+class ReadAhead {
+ public:
+  struct Message {
+    uint16_t channel_id = 0;
+    uint64_t log_time = 0;
+    uint64_t publish_time = 0;
+    std::vector<uint8_t> bytes;
+  };
+  using Selector = std::function<bool(const log::MessageView&)>;
+
+  // Messages for which `selected` is true, up to the first after `end`
+  // (log_time ns), at most `max_bytes` queued (one message always fits).
+  ReadAhead(const log::McapReader& reader, Selector selected, uint64_t end, size_t max_bytes)
+      : max_bytes_(max_bytes) {
+    thread_ = std::thread([this, &reader, selected = std::move(selected), end] {
+      try {
+        reader.for_each_message_in_log_time_order([&](const log::MessageView& m) {
+          if (m.log_time > end) throw StopIteration{};
+          if (!selected(m)) return;
+          Message out{m.channel_id, m.log_time, m.publish_time, {}};
+          out.bytes.reserve((m.data.size() + 3u) & ~size_t{3});  // what the serdata pads to
+          const auto* p = reinterpret_cast<const uint8_t*>(m.data.data());
+          out.bytes.assign(p, p + m.data.size());
+          std::unique_lock lock(mutex_);
+          room_.wait(lock, [&] {
+            return stop_ || queue_.empty() || queued_bytes_ + out.bytes.size() <= max_bytes_;
+          });
+          if (stop_) throw StopIteration{};
+          queued_bytes_ += out.bytes.size();
+          queue_.push_back(std::move(out));
+          ready_.notify_one();
+        });
+      } catch (const StopIteration&) {
+      } catch (...) {
+        std::lock_guard lock(mutex_);
+        error_ = std::current_exception();
+      }
+      std::lock_guard lock(mutex_);
+      done_ = true;
+      ready_.notify_one();
+    });
+  }
+  ~ReadAhead() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    room_.notify_one();
+    thread_.join();
+  }
+  ReadAhead(const ReadAhead&) = delete;
+  ReadAhead& operator=(const ReadAhead&) = delete;
+
+  // The next message; nullopt after the last. Rethrows the reader's error
+  // (a corrupt chunk) once the messages before it are out.
+  std::optional<Message> next() {
+    std::unique_lock lock(mutex_);
+    ready_.wait(lock, [&] { return !queue_.empty() || done_; });
+    if (queue_.empty()) {
+      if (error_) std::rethrow_exception(error_);
+      return std::nullopt;
+    }
+    Message m = std::move(queue_.front());
+    queue_.pop_front();
+    queued_bytes_ -= m.bytes.size();
+    room_.notify_one();
+    return m;
+  }
+
+ private:
+  const size_t max_bytes_;
+  std::mutex mutex_;
+  std::condition_variable ready_, room_;
+  std::deque<Message> queue_;
+  size_t queued_bytes_ = 0;
+  bool stop_ = false;
+  bool done_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: started once the rest exists
+};
+
+// Read-ahead budget: a few default (1 MiB) chunks' worth of messages.
+constexpr size_t kReadAheadBytes = size_t{16} << 20;
 }  // namespace
 
 struct Replayer::Impl {
@@ -77,6 +170,9 @@ struct Replayer::Impl {
   ReplayProgress progress;
   runtime::LatencyHistogram lateness;
   std::map<uint16_t, SkippedMessages> skipped_messages;  // by channel
+  // For reports while the read-ahead thread owns the reader.
+  std::map<uint16_t, std::string> topic_of;  // recorded topic by channel id
+  uint64_t first_log_time = 0;
 
   explicit Impl(ReplayOptions o) : options(std::move(o)) {
     if (!(options.rate > 0) || !std::isfinite(options.rate)) {
@@ -90,6 +186,8 @@ struct Replayer::Impl {
                                 : std::optional<std::regex>(std::regex(options.exclude));
 
     const uint64_t first = reader.statistics().message_start_time;
+    first_log_time = first;
+    for (const auto& [id, channel] : reader.channels()) topic_of[id] = channel.topic;
     auto offset_ns = [&](double s) {
       if (s < 0) throw std::invalid_argument("start/end offsets must be >= 0");
       return first + static_cast<uint64_t>(std::llround(s * 1e9));
@@ -203,28 +301,31 @@ struct Replayer::Impl {
     }
   }
 
-  // Throws StopIteration when stopped or past the window.
+  // Throws StopIteration when stopped.
   void publish_pass() {
     bool first = true;
-    std::optional<double> late_us;  // of the message about to go out; none: not timed
+    double late_us = -1;  // of the message about to go out; negative: not timed
     uint64_t base = 0;
-    reader.for_each_message_in_log_time_order([&](const log::MessageView& m) {
-      const auto it = writers.find(m.channel_id);
-      if (it == writers.end() || m.log_time < window_start) return;
-      if (m.log_time > window_end) throw StopIteration{};
+    ReadAhead ahead(
+        reader,
+        [this](const log::MessageView& m) {
+          return m.log_time >= window_start && writers.contains(m.channel_id);
+        },
+        window_end, kReadAheadBytes);
+    while (std::optional<ReadAhead::Message> m = ahead.next()) {
       {
         std::unique_lock lock(mutex);
         const bool sets_clock = first;
-        late_us.reset();
+        late_us = -1;
         if (first) {
           first = false;
-          base = m.log_time;
+          base = m->log_time;
           t0 = Clock::now();
           if (paused) pause_start = t0;
         }
         const auto at = [&] {
           return t0 + std::chrono::nanoseconds(
-                          static_cast<int64_t>(double(m.log_time - base) / options.rate));
+                          static_cast<int64_t>(double(m->log_time - base) / options.rate));
         };
         for (;;) {
           if (stop_requested) throw StopIteration{};
@@ -265,22 +366,23 @@ struct Replayer::Impl {
         }
       }
       try {
-        it->second->write(m.data, static_cast<int64_t>(m.publish_time));
+        writers.at(m->channel_id)
+            ->write(std::move(m->bytes), static_cast<int64_t>(m->publish_time));
       } catch (const dyntype::DecodeError& e) {
         std::lock_guard lock(mutex);
-        SkippedMessages& s = skipped_messages[m.channel_id];
+        SkippedMessages& s = skipped_messages[m->channel_id];
         if (s.count++ == 0) {
-          s.topic = reader.channels().at(m.channel_id).topic;
-          s.first_at_s = double(m.log_time - reader.statistics().message_start_time) * 1e-9;
+          s.topic = topic_of.at(m->channel_id);
+          s.first_at_s = double(m->log_time - first_log_time) * 1e-9;
           s.first_error = e.what();
         }
-        return;
+        continue;
       }
       std::lock_guard lock(mutex);
-      if (late_us) lateness.add(*late_us);  // counted once it went out
+      if (late_us >= 0) lateness.add(late_us);  // counted once it went out
       ++progress.published;
-      progress.position_s = double(m.log_time - window_start) * 1e-9;
-    });
+      progress.position_s = double(m->log_time - window_start) * 1e-9;
+    }
   }
 };
 

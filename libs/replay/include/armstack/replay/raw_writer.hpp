@@ -102,6 +102,8 @@ class RawWriter {
   // timestamp. Throws dds::Error on failure; dyntype::DecodeError when a
   // keyed sample's key cannot be read.
   void write(std::span<const std::byte> sample, int64_t source_time_ns);
+  // The same, taking over `sample` instead of copying it.
+  void write(std::vector<uint8_t>&& sample, int64_t source_time_ns);
 
   [[nodiscard]] uint32_t matched() const;
   // The sertype the topic uses: this writer's own, or an equal one the
