@@ -372,6 +372,9 @@ struct ArrivalReader {
 // arrival time of each seq and the replayer's CPU time.
 struct ReplayRun {
   std::map<uint64_t, int64_t> arrivals;
+  int exit_code = -1;  // the replayer's
+  // The whole child: start-up, the Replayer's counting pass, waiting for the
+  // reader and the drain included, so a little more than publishing alone.
   double replayer_cpu_seconds = 0;
   std::optional<armstack::replay::ReplayTiming> replayer_lateness;  // the Replayer's own account
 };
@@ -390,9 +393,10 @@ ReplayRun replay_once(const char* self, uint32_t domain, long spin_us, const std
   dds_delete_qos(q);
   const std::string timing_file = file + ".timing.json";
   std::filesystem::remove(timing_file);
-  run.replayer_cpu_seconds = wait_child(spawn(self, {"--replay", file, std::to_string(domain),
-                                                     std::to_string(spin_us), timing_file}))
-                                 .cpu_seconds;
+  const ChildExit replayer = wait_child(spawn(
+      self, {"--replay", file, std::to_string(domain), std::to_string(spin_us), timing_file}));
+  run.exit_code = replayer.code;
+  run.replayer_cpu_seconds = replayer.cpu_seconds;
   if (std::ifstream in(timing_file); in) {
     const auto j = nlohmann::ordered_json::parse(in);
     run.replayer_lateness = armstack::replay::ReplayTiming{
@@ -452,7 +456,7 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
 
   struct SpinResult {
     std::vector<double> p50, p99, max, cpu_percent, late_p99;
-    bool all_received = true;
+    bool all_received = true;  // and every replay exited 0
   };
   std::map<long, SpinResult> by_spin;
   nlohmann::ordered_json runs = nlohmann::ordered_json::array();
@@ -475,10 +479,12 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
       r.max.push_back(percentile(replay_us, 1.0));
       r.cpu_percent.push_back(cpu_percent);
       if (run.replayer_lateness) r.late_p99.push_back(run.replayer_lateness->late_p99_us);
-      r.all_received = r.all_received && run.arrivals.size() == recorded.size();
+      r.all_received =
+          r.all_received && run.exit_code == 0 && run.arrivals.size() == recorded.size();
       nlohmann::ordered_json j = error_json(replay_us);
       j["spin_us"] = spin;
       j["received"] = run.arrivals.size();
+      j["replayer_exit_code"] = run.exit_code;
       j["replayer_cpu_percent"] = cpu_percent;
       if (const auto& late = run.replayer_lateness) {
         j["replayer_late"] = {{"messages", late->messages},
@@ -495,11 +501,14 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
   out["recorded_seconds"] = recorded_seconds;
   out["source_pacing_error"] = error_json(source_us);
   nlohmann::ordered_json spins = nlohmann::ordered_json::array();
+  // Met by a setting when every one of its replays has a p99 under 200 us
+  // (the median alone would pass a setting that misses it one run in three).
   std::optional<long> meets;
   const auto median = [](const std::vector<double>& v) { return percentile(v, 0.5); };
   for (long spin : spins_us) {
     const SpinResult& r = by_spin[spin];
-    const bool met = r.all_received && !r.p99.empty() && median(r.p99) < 200;
+    const bool met = r.all_received && !r.p99.empty() &&
+                     std::all_of(r.p99.begin(), r.p99.end(), [](double p) { return p < 200; });
     if (met && !meets) meets = spin;
     spins.push_back({{"spin_us", spin},
                      {"p50_us", median(r.p50)},
@@ -509,7 +518,8 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
                      {"replayer_cpu_percent", median(r.cpu_percent)},
                      {"replayer_late_p99_us", median(r.late_p99)},
                      {"all_received", r.all_received},
-                     {"goal_met", met}});
+                     {"goal_met_median", r.all_received && median(r.p99) < 200},
+                     {"goal_met_every_run", met}});
   }
   out["by_spin"] = spins;  // medians over the runs
   out["runs"] = runs;

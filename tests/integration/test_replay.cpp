@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "armstack/dyntype/error.hpp"
 #include "armstack/log/mcap_reader.hpp"
 #include "armstack/replay/raw_writer.hpp"
 #include "armstack/replay/replayer.hpp"
@@ -143,6 +144,7 @@ TEST_F(Replay, ByteIdenticalInOrderWithSourceTimestampsAndRecordedTiming) {
   EXPECT_EQ(timed, log_.messages.size() - 1);
   EXPECT_LE(late_p50, late_p99);
   EXPECT_LE(late_p99, late_max);
+  EXPECT_GT(late_max, 0.0) << "no wake-up is exact: an all-zero report measures nothing";
   EXPECT_LT(late_p50, 500.0);
 
   bool saw_state = false, saw_status = false;
@@ -260,7 +262,8 @@ TEST_F(Replay, UndecodableKeyedSampleIsSkippedAndReported) {
                             "read"),
             std::string::npos)
       << result.err;
-  EXPECT_NE(result.err.find("offset"), std::string::npos) << result.err;
+  // Cut after two bytes of the data: the first int64 field cannot be read.
+  EXPECT_NE(result.err.find("offset 4"), std::string::npos) << result.err;
   EXPECT_NE(result.err.find("1 message(s) were not replayed"), std::string::npos) << result.err;
   ASSERT_TRUE(rx.wait_for(log_.messages.size() - 1, 10s)) << rx.total() << "\n" << result.err;
   EXPECT_EQ(rx.of("joint_state").size(), log_.of(testing::kJointState).size() - 1);
@@ -532,6 +535,32 @@ std::vector<std::vector<uint8_t>> expect_cyclone_key_hashes(const dds_topic_desc
     ddsi_serdata_unref(data[i]);
   }
   return streams;
+}
+
+// A key the codec could not read in any sample is refused up front, naming
+// the member, so replay lists the channel as skipped instead of skipping
+// every one of its messages.
+TEST(RawWriter, KeysTheCodecCannotReadAreRefusedUpFront) {
+  dyntype::ParseOptions po;
+  po.top_level = "k::Outer";
+  const auto extractor = [&](const char* idl) {
+    return replay::KeyExtractor(dyntype::parse_idl(idl, po));
+  };
+  try {
+    (void)extractor(
+        "module k { @mutable struct Inner { long a; }; "
+        "@final struct Outer { @key Inner inner; long v; }; };");
+    FAIL() << "a @mutable key struct was accepted";
+  } catch (const dyntype::Error& e) {
+    // The codec refuses it for the whole type, naming the member.
+    EXPECT_NE(std::string(e.what()).find("k::Outer.inner"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("@mutable"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)extractor("module k { @final struct Outer { @key double d; }; };"),
+               dyntype::Error);
+  EXPECT_THROW((void)extractor("module k { @final struct Outer { long v; }; };"), dyntype::Error);
+  EXPECT_NO_THROW((void)extractor(
+      "module k { @final struct Inner { long a; }; @final struct Outer { @key Inner i; }; };"));
 }
 
 TEST(RawWriter, KeyHashesEqualCyclonesForPrimitiveStructBooleanAndEnumKeys) {

@@ -227,11 +227,11 @@ std::vector<uint8_t> KeyExtractor::key_stream(std::span<const uint8_t> sample) c
         }
       }
     } catch (const nlohmann::json::exception& e) {
-      // A decoded sample without the field, or of another shape: as bad as
-      // bytes that do not decode.
-      throw dyntype::DecodeError(0, dotted(key.path), std::string("key not readable: ") + e.what());
+      // A decoded sample without the field, or of another shape: no byte
+      // offset to name, but as bad as bytes that do not decode.
+      throw dyntype::Error("key field " + dotted(key.path) + " not readable: " + e.what());
     } catch (const std::out_of_range& e) {  // an enumerator the type does not have
-      throw dyntype::DecodeError(0, dotted(key.path), std::string("key not readable: ") + e.what());
+      throw dyntype::Error("key field " + dotted(key.path) + " not readable: " + e.what());
     }
   }
   return out;

@@ -2,6 +2,7 @@
 
 #include <sys/prctl.h>
 
+#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
@@ -82,6 +83,7 @@ class ReadAhead {
     thread_ = std::thread([this, &reader, selected = std::move(selected), end] {
       try {
         reader.for_each_message_in_log_time_order([&](const log::MessageView& m) {
+          if (stop_.load()) throw StopIteration{};
           if (m.log_time > end) throw StopIteration{};
           if (!selected(m)) return;
           Message out{m.channel_id, m.log_time, m.publish_time, {}};
@@ -90,10 +92,10 @@ class ReadAhead {
           out.bytes.assign(p, p + m.data.size());
           std::unique_lock lock(mutex_);
           room_.wait(lock, [&] {
-            return stop_ || queue_.empty() || queued_bytes_ + out.bytes.size() <= max_bytes_;
+            return stop_.load() || queue_.empty() || queued_bytes_ + cost(out) <= max_bytes_;
           });
-          if (stop_) throw StopIteration{};
-          queued_bytes_ += out.bytes.size();
+          if (stop_.load()) throw StopIteration{};
+          queued_bytes_ += cost(out);
           queue_.push_back(std::move(out));
           ready_.notify_one();
         });
@@ -113,7 +115,7 @@ class ReadAhead {
       stop_ = true;
     }
     room_.notify_one();
-    thread_.join();
+    thread_.join();  // the reader checks stop_ at every message, selected or not
   }
   ReadAhead(const ReadAhead&) = delete;
   ReadAhead& operator=(const ReadAhead&) = delete;
@@ -129,18 +131,21 @@ class ReadAhead {
     }
     Message m = std::move(queue_.front());
     queue_.pop_front();
-    queued_bytes_ -= m.bytes.size();
+    queued_bytes_ -= cost(m);
     room_.notify_one();
     return m;
   }
 
  private:
+  // What a queued message holds in memory, so tiny messages are bounded too.
+  static size_t cost(const Message& m) { return sizeof(Message) + m.bytes.capacity(); }
+
   const size_t max_bytes_;
   std::mutex mutex_;
   std::condition_variable ready_, room_;
   std::deque<Message> queue_;
   size_t queued_bytes_ = 0;
-  bool stop_ = false;
+  std::atomic<bool> stop_{false};
   bool done_ = false;
   std::exception_ptr error_;
   std::thread thread_;  // last: started once the rest exists
@@ -368,7 +373,7 @@ struct Replayer::Impl {
       try {
         writers.at(m->channel_id)
             ->write(std::move(m->bytes), static_cast<int64_t>(m->publish_time));
-      } catch (const dyntype::DecodeError& e) {
+      } catch (const dyntype::Error& e) {  // the key: a DecodeError, or a field of another shape
         std::lock_guard lock(mutex);
         SkippedMessages& s = skipped_messages[m->channel_id];
         if (s.count++ == 0) {

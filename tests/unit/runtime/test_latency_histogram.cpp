@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "armstack/runtime/latency_histogram.hpp"
 
 using armstack::runtime::LatencyHistogram;
@@ -32,4 +34,14 @@ TEST(LatencyHistogram, BeyondTenMillisecondsKeepsTheExactMaximum) {
   EXPECT_DOUBLE_EQ(h.percentile_us(0.99), 10.25);
   EXPECT_DOUBLE_EQ(h.percentile_us(1.0), 25'000.0);
   EXPECT_DOUBLE_EQ(h.max_us(), 25'000.0);
+}
+
+TEST(LatencyHistogram, RankIsNotPushedUpByRounding) {
+  LatencyHistogram h;
+  for (int i = 1; i <= 100; ++i) h.add(i);
+  // 0.07 * 100 is 7.000000000000001 in doubles: still rank 7, not 8.
+  EXPECT_DOUBLE_EQ(h.percentile_us(0.07), 7.25);
+  EXPECT_DOUBLE_EQ(h.percentile_us(0.0), 1.25);  // rank 1 at least
+  h.add(std::nan(""));
+  EXPECT_EQ(h.count(), 100u);
 }

@@ -99,8 +99,8 @@ class RawWriter {
   RawWriter& operator=(const RawWriter&) = delete;
 
   // Publishes `sample` byte for byte with `source_time_ns` as its source
-  // timestamp. Throws dds::Error on failure; dyntype::DecodeError when a
-  // keyed sample's key cannot be read.
+  // timestamp. Throws dds::Error on failure; dyntype::Error (a DecodeError
+  // when the bytes are at fault) when a keyed sample's key cannot be read.
   void write(std::span<const std::byte> sample, int64_t source_time_ns);
   // The same, taking over `sample` instead of copying it.
   void write(std::vector<uint8_t>&& sample, int64_t source_time_ns);

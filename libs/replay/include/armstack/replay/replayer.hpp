@@ -85,7 +85,8 @@ struct ReplayTiming {
 };
 
 // Messages of one topic that could not be published (a keyed sample whose
-// key does not decode): skipped, the rest of the log still goes out.
+// key does not decode): skipped, the rest of the log still goes out. Counted
+// over all passes of a --loop.
 struct SkippedMessages {
   std::string topic;  // as recorded
   uint64_t count = 0;

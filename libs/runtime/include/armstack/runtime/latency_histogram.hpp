@@ -10,7 +10,7 @@ namespace armstack::runtime {
 
 class LatencyHistogram {
  public:
-  void add(double us);  // negative values count as 0
+  void add(double us);  // negative values count as 0, NaN is ignored
   [[nodiscard]] uint64_t count() const { return count_; }
   [[nodiscard]] double max_us() const { return max_us_; }
   // Nearest rank, as the centre of its bin but never above max_us(); beyond
@@ -20,7 +20,7 @@ class LatencyHistogram {
  private:
   static constexpr size_t kBins = 20000;
   static constexpr double kBinUs = 0.5;
-  std::array<uint32_t, kBins + 1> bins_{};  // the last: beyond 10 ms
+  std::array<uint64_t, kBins + 1> bins_{};  // the last: beyond 10 ms
   uint64_t count_ = 0;
   double max_us_ = 0;
 };
