@@ -97,6 +97,28 @@ class PlannerSession {
       std::this_thread::sleep_for(10ms);
       health_.update();
     }
+    // A logger subscribes to a new writer only after it has discovered it
+    // and looked up its type, so a message sent at the first match would be
+    // missing from its recording: wait for its reader too, briefly. Services
+    // report health every 100 ms, so listen one round more to see a logger.
+    const auto heard = Clock::now() + 150ms;
+    while (health_.ready_count("logger") == 0 && Clock::now() < heard) {
+      std::this_thread::sleep_for(10ms);
+      health_.update();
+    }
+    const size_t loggers = health_.ready_count("logger");
+    if (loggers == 0) return true;
+    const size_t readers = health_.ready_count("planner") + loggers;
+    const auto logger_deadline = std::min<decltype(deadline)>(deadline, Clock::now() + 5s);
+    while (writer.matched() < readers) {
+      if (Clock::now() > logger_deadline) {
+        std::cerr << "armstack: warning: a logger runs on domain " << bus_.domain
+                  << " but has not subscribed within 5 s; this message may be missing from "
+                     "its recording\n";
+        break;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
     return true;
   }
 

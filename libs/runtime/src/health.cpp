@@ -143,14 +143,16 @@ void HealthMonitor::update() {
   });
 }
 
-bool HealthMonitor::ready(const std::string& service, std::chrono::milliseconds max_age) const {
+size_t HealthMonitor::ready_count(const std::string& service,
+                                  std::chrono::milliseconds max_age) const {
   const auto now = std::chrono::steady_clock::now();
+  size_t n = 0;
   for (const auto& [key, e] : entries_) {
     if (e.service == service && e.state == ServiceState::ready && now - e.received <= max_age) {
-      return true;
+      ++n;
     }
   }
-  return false;
+  return n;
 }
 
 bool HealthMonitor::ready_for_all_joints(const std::string& service, size_t joint_count,

@@ -43,7 +43,13 @@ class HealthMonitor {
   void update();
   // True when some instance of `service` reported ready within `max_age`.
   [[nodiscard]] bool ready(const std::string& service, std::chrono::milliseconds max_age =
-                                                           std::chrono::milliseconds(1000)) const;
+                                                           std::chrono::milliseconds(1000)) const {
+    return ready_count(service, max_age) > 0;
+  }
+  // How many instances of `service` reported ready within `max_age`.
+  [[nodiscard]] size_t ready_count(
+      const std::string& service,
+      std::chrono::milliseconds max_age = std::chrono::milliseconds(1000)) const;
   // True when ready instances of `service` together serve joints 0..count-1
   // (per-joint controllers or drivers).
   [[nodiscard]] bool ready_for_all_joints(
