@@ -152,7 +152,9 @@ TEST_F(GoalPipeline, UnreachableGoalIsRejectedWithAReasonAndNothingMoves) {
   EXPECT_FALSE(json["text"].get<std::string>().empty());
   // 300 more state samples (100 per joint at 1 kHz): the arm stays put.
   const Eigen::VectorXd after = positions_after(300);
-  EXPECT_LT((after - before).cwiseAbs().maxCoeff(), 1e-9) << after.transpose();
+  // 1 µrad: the held arm still settles by ~1e-8 rad after start-up (seen
+  // under the sanitizer build), while any commanded move goes far beyond.
+  EXPECT_LT((after - before).cwiseAbs().maxCoeff(), 1e-6) << after.transpose();
 }
 
 TEST_F(GoalPipeline, IkServiceAnswersOneShotRequestsLikeTheLocalSolver) {

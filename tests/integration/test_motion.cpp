@@ -236,7 +236,9 @@ TEST_F(Motion, BadProgramsAreRefusedWithFileAndLineAndNothingMoves) {
     EXPECT_NE(r.err.find(file + cases[i].second), std::string::npos) << r.err;
   }
   const Eigen::VectorXd after = positions_after(300);
-  EXPECT_LT((after - before).cwiseAbs().maxCoeff(), 1e-9);
+  // 1 µrad: the held arm still settles by ~1e-8 rad after start-up (seen
+  // under the sanitizer build), while any commanded move goes far beyond.
+  EXPECT_LT((after - before).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_TRUE(recorder_->joint(0).empty() || recorder_->joint(0).back().goal_id == 0);
 }
 
