@@ -228,9 +228,8 @@ std::vector<uint8_t> KeyExtractor::key_stream(std::span<const uint8_t> sample) c
       }
     } catch (const nlohmann::json::exception& e) {
       // A decoded sample without the field, or of another shape: no byte
-      // offset to name, but as bad as bytes that do not decode.
-      throw dyntype::Error("key field " + dotted(key.path) + " not readable: " + e.what());
-    } catch (const std::out_of_range& e) {  // an enumerator the type does not have
+      // offset to name, but as bad as bytes that do not decode. (The codec
+      // already refuses enum values that are not enumerators.)
       throw dyntype::Error("key field " + dotted(key.path) + " not readable: " + e.what());
     }
   }
@@ -280,7 +279,7 @@ RawSerdata* make_serdata(const ddsi_sertype* type, ddsi_serdata_kind kind,
   ddsi_serdata_init(&d->c, type, kind);
   d->size = size;
   d->bytes = std::move(bytes);
-  d->bytes.resize((size + 3u) & ~3u, 0);
+  d->bytes.resize(RawWriter::buffer_size(size), 0);
   const RawSertype* st = raw(type);
   if (st->key) {
     try {
@@ -496,7 +495,7 @@ RawWriter::~RawWriter() {
 
 void RawWriter::write(std::span<const std::byte> sample, int64_t source_time_ns) {
   std::vector<uint8_t> bytes;
-  bytes.reserve((sample.size() + 3u) & ~size_t{3});  // the serdata pads to 4
+  bytes.reserve(buffer_size(sample.size()));
   const auto* p = reinterpret_cast<const uint8_t*>(sample.data());
   bytes.assign(p, p + sample.size());
   write(std::move(bytes), source_time_ns);

@@ -87,7 +87,7 @@ class ReadAhead {
           if (m.log_time > end) throw StopIteration{};
           if (!selected(m)) return;
           Message out{m.channel_id, m.log_time, m.publish_time, {}};
-          out.bytes.reserve((m.data.size() + 3u) & ~size_t{3});  // what the serdata pads to
+          out.bytes.reserve(RawWriter::buffer_size(m.data.size()));
           const auto* p = reinterpret_cast<const uint8_t*>(m.data.data());
           out.bytes.assign(p, p + m.data.size());
           std::unique_lock lock(mutex_);
@@ -309,7 +309,6 @@ struct Replayer::Impl {
   // Throws StopIteration when stopped.
   void publish_pass() {
     bool first = true;
-    double late_us = -1;  // of the message about to go out; negative: not timed
     uint64_t base = 0;
     ReadAhead ahead(
         reader,
@@ -318,10 +317,10 @@ struct Replayer::Impl {
         },
         window_end, kReadAheadBytes);
     while (std::optional<ReadAhead::Message> m = ahead.next()) {
+      double late_us = -1;  // how late it goes out; negative: not timed
       {
         std::unique_lock lock(mutex);
         const bool sets_clock = first;
-        late_us = -1;
         if (first) {
           first = false;
           base = m->log_time;

@@ -102,8 +102,11 @@ class RawWriter {
   // timestamp. Throws dds::Error on failure; dyntype::Error (a DecodeError
   // when the bytes are at fault) when a keyed sample's key cannot be read.
   void write(std::span<const std::byte> sample, int64_t source_time_ns);
-  // The same, taking over `sample` instead of copying it.
+  // The same, taking over `sample` instead of copying it; reserve
+  // buffer_size(n) for it and the padding costs no reallocation.
   void write(std::vector<uint8_t>&& sample, int64_t source_time_ns);
+  // The bytes a sample of `size` takes once padded to 4, as to_ser_ref may ask.
+  static size_t buffer_size(size_t size) { return (size + 3u) & ~size_t{3}; }
 
   [[nodiscard]] uint32_t matched() const;
   // The sertype the topic uses: this writer's own, or an equal one the
