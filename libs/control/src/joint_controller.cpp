@@ -24,6 +24,16 @@ double sign(double x) {
   return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
 }
 
+bool finite(const JointReference& r) {
+  return std::isfinite(r.position) && std::isfinite(r.velocity) && std::isfinite(r.acceleration);
+}
+
+bool inputs_valid(const JointReference& ref, const JointReference& error_ref, double position,
+                  double time_s, double dt, double load) {
+  return std::isfinite(dt) && dt > 0.0 && std::isfinite(position) && std::isfinite(time_s) &&
+         finite(ref) && finite(error_ref) && std::isfinite(load);
+}
+
 double clamp_abs(double v, double limit) {
   return limit > 0.0 ? std::clamp(v, -limit, limit) : v;
 }
@@ -51,6 +61,8 @@ JointController::JointController(const PidGains& gains, const FeedForwardModel& 
 
 void JointController::reset(double measured_position, double measured_velocity) {
   previous_position_ = measured_position;
+  previous_time_s_ = 0;
+  history_timed_ = false;
   velocity_filtered_ = measured_velocity;
   integral_ = 0.0;
   initialised_ = true;
@@ -65,29 +77,50 @@ double JointController::feedforward(const JointReference& ref, double load_torqu
 
 ControlOutput JointController::update(const JointReference& ref, double measured_position,
                                       double dt, double load_torque_ff_joint) {
-  if (!std::isfinite(dt) || dt <= 0.0 || !std::isfinite(measured_position) ||
-      !std::isfinite(ref.position) || !std::isfinite(ref.velocity) ||
-      !std::isfinite(ref.acceleration) || !std::isfinite(load_torque_ff_joint)) {
+  // Each call is a new sample, dt after the previous one (a reset's at 0).
+  const bool valid = inputs_valid(ref, ref, measured_position, 0.0, dt, load_torque_ff_joint);
+  if (valid && !initialised_) reset(measured_position);
+  if (valid && !history_timed_) {
+    previous_time_s_ = 0.0;
+    history_timed_ = true;
+  }
+  return update(ref, ref, measured_position, previous_time_s_ + dt, dt, load_torque_ff_joint);
+}
+
+ControlOutput JointController::update(const JointReference& ref, const JointReference& error_ref,
+                                      double measured_position, double measurement_time_s,
+                                      double dt, double load_torque_ff_joint) {
+  if (!inputs_valid(ref, error_ref, measured_position, measurement_time_s, dt,
+                    load_torque_ff_joint)) {
     ControlOutput out = last_;
     out.status = ControlStatus::invalid_input;
     return out;
   }
   if (!initialised_) reset(measured_position);
-
-  // Derivative on measurement, low-pass discretised exactly (see header).
-  const double raw_velocity = (measured_position - previous_position_) / dt;
-  previous_position_ = measured_position;
-  if (gains_.derivative_filter_hz > 0.0) {
-    const double a = std::exp(-2.0 * std::numbers::pi * gains_.derivative_filter_hz * dt);
-    velocity_filtered_ = a * velocity_filtered_ + (1.0 - a) * raw_velocity;
-  } else {
-    velocity_filtered_ = raw_velocity;
+  if (!history_timed_) {  // the reset's measurement is this one's instant
+    previous_time_s_ = measurement_time_s;
+    history_timed_ = true;
   }
 
-  const double error = ref.position - measured_position;
+  // Derivative on measurement, low-pass discretised exactly (see header), on
+  // the measurements' own instants.
+  const double h = measurement_time_s - previous_time_s_;
+  if (h > 0.0) {
+    const double raw_velocity = (measured_position - previous_position_) / h;
+    if (gains_.derivative_filter_hz > 0.0) {
+      const double a = std::exp(-2.0 * std::numbers::pi * gains_.derivative_filter_hz * h);
+      velocity_filtered_ = a * velocity_filtered_ + (1.0 - a) * raw_velocity;
+    } else {
+      velocity_filtered_ = raw_velocity;
+    }
+    previous_position_ = measured_position;
+    previous_time_s_ = measurement_time_s;
+  }
+
+  const double error = error_ref.position - measured_position;
   const double ff = feedforward(ref, load_torque_ff_joint);
   const double p = gains_.kp * error;
-  const double d = gains_.kd * (ref.velocity - velocity_filtered_);
+  const double d = gains_.kd * (error_ref.velocity - velocity_filtered_);
   const double limit = gains_.output_limit_nm;
 
   const double candidate = clamp_abs(integral_ + gains_.ki * error * dt, gains_.integral_limit_nm);

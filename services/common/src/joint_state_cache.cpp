@@ -1,5 +1,6 @@
 #include "armstack/services/joint_state_cache.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "armstack/runtime/topics.hpp"
@@ -13,7 +14,8 @@ JointStateCache::JointStateCache(const dds::Participant& participant, const std:
       positions_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
       velocities_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
       torques_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
-      received_(joint_count) {}
+      received_(joint_count),
+      state_ns_(joint_count, 0) {}
 
 size_t JointStateCache::update() {
   const auto now = std::chrono::steady_clock::now();
@@ -24,6 +26,7 @@ size_t JointStateCache::update() {
     velocities_[s.joint] = s.velocity;
     torques_[s.joint] = std::isfinite(s.motor_torque_nm) ? s.motor_torque_nm : 0.0;
     received_[s.joint] = now;
+    state_ns_[s.joint] = s.stamp.source_time_ns;
   });
 }
 
@@ -32,6 +35,13 @@ std::chrono::nanoseconds JointStateCache::age(uint32_t j) const {
     return std::chrono::nanoseconds::max();
   }
   return std::chrono::steady_clock::now() - received_[j];
+}
+
+std::chrono::nanoseconds JointStateCache::state_age(uint32_t j, int64_t now_ns,
+                                                    std::chrono::nanoseconds at_most) const {
+  const std::chrono::nanoseconds taken = age(j);
+  const std::chrono::nanoseconds stamped(now_ns - state_ns_[j]);
+  return std::min(std::max(stamped, taken), at_most);
 }
 
 bool JointStateCache::fresh(std::chrono::nanoseconds max_age,

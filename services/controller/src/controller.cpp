@@ -35,8 +35,13 @@ Controller::Controller(const runtime::ServiceContext& context)
       realtime_(context.realtime),
       state_timeout_(std::chrono::duration_cast<std::chrono::nanoseconds>(
           std::chrono::duration<double>(robot_.proto.watchdogs().state_timeout_s()))),
+      frozen_limit_(std::min(
+          state_timeout_,
+          std::chrono::duration_cast<std::chrono::nanoseconds>(
+              std::chrono::duration<double>(robot_.proto.watchdogs().command_timeout_s())))),
       load_model_(ArmLoad::from_config(robot_, robot_.proto.load().controller_model_scale())),
-      started_(Clock::now()) {
+      started_(Clock::now()),
+      started_wall_ns_(dds_time()) {
   if (!context.control_log.empty()) {
     control_log_ = std::make_unique<ControlLog>(context.control_log, robot_.path.string(), joints_,
                                                 robot_.proto.control_rate_hz());
@@ -225,31 +230,51 @@ void Controller::on_trajectories() {
 }
 
 void Controller::step(Clock::time_point now, int64_t tick_ns) {
-  // Measured, not nominal: a step on a trajectory's arrival falls between ticks.
-  const double dt = last_step_ ? std::clamp(seconds(now - *last_step_), 1e-6, 0.1) : period_s_;
+  // Measured, not nominal: a step on a trajectory's arrival falls between
+  // ticks, and a late tick is late. Past the watchdog the loop brakes instead.
+  const double dt =
+      last_step_ ? std::clamp(seconds(now - *last_step_), 1e-6, seconds(frozen_limit_)) : period_s_;
   last_step_ = now;
   const auto dof = static_cast<Eigen::Index>(robot_.joint_count());
-  if (goal_) {
-    goal_->trajectory.evaluate(seconds(now - goal_->start), reference_);
-  } else {
-    reference_.position = hold_;
-    reference_.velocity = Eigen::VectorXd::Zero(dof);
-    reference_.acceleration = Eigen::VectorXd::Zero(dof);
-  }
+  // The command's reference, at `now`: what the feed-forward drives toward.
+  const auto reference_at = [&](Clock::time_point t, trajectory::JointSample& out) {
+    if (goal_) {
+      goal_->trajectory.evaluate(seconds(t - goal_->start), out);
+    } else {
+      out.position = hold_;
+      out.velocity = Eigen::VectorXd::Zero(dof);
+      out.acceleration = Eigen::VectorXd::Zero(dof);
+    }
+  };
+  reference_at(now, reference_);
   if (load_model_) {
     load_model_->torques(reference_.position, reference_.velocity, reference_.acceleration,
                          load_torques_);
   }
+  std::optional<std::chrono::nanoseconds> evaluated_age;
   for (size_t k = 0; k < joints_.size(); ++k) {
     const uint32_t j = joints_[k];
+    // The error compares the state with the reference at the instant the
+    // state describes: a late state is not mistaken for a lagging arm.
+    const std::chrono::nanoseconds age = joint_states_.state_age(j, tick_ns, state_timeout_);
+    if (age != evaluated_age) {
+      reference_at(now - age, state_reference_);
+      evaluated_age = age;
+    }
     const control::JointReference ref{reference_.position[j], reference_.velocity[j],
                                       reference_.acceleration[j]};
-    const control::ControlOutput out = loops_[k].update(ref, joint_states_.positions()[j], dt,
-                                                        load_model_ ? load_torques_[j] : 0.0);
+    const control::JointReference error_ref{state_reference_.position[j],
+                                            state_reference_.velocity[j],
+                                            state_reference_.acceleration[j]};
+    const double state_time_s =
+        static_cast<double>(joint_states_.state_time_ns(j) - started_wall_ns_) * 1e-9;
+    const control::ControlOutput out =
+        loops_[k].update(ref, error_ref, joint_states_.positions()[j], state_time_s, dt,
+                         load_model_ ? load_torques_[j] : 0.0);
     if (control_log_) {
-      log_row_[k] = {ref.position,
-                     ref.velocity,
-                     ref.acceleration,
+      log_row_[k] = {error_ref.position,
+                     error_ref.velocity,
+                     error_ref.acceleration,
                      joint_states_.positions()[j],
                      joint_states_.velocities()[j],
                      out.command_nm,
@@ -298,9 +323,22 @@ void Controller::check_trajectory_source() {
   log_->warn("goal {}: trajectory source lost, holding position", id);
 }
 
+void Controller::lose_control(armstack_ReasonCode reason, const std::string& why) {
+  if (goal_) finish(armstack_GOAL_ABORTED, reason, why);
+  if (pending_) {
+    status_.publish(pending_->id, armstack_GOAL_ABORTED, reason, why + " before it started");
+    pending_.reset();
+  }
+  holding_started_ = false;  // the next fresh tick holds where the arm is
+  last_step_.reset();
+}
+
 void Controller::run(const runtime::StopSource& stop) {
-  runtime::FixedRateLoop loop(robot_.proto.control_rate_hz());
+  runtime::FixedRateLoop loop(robot_.proto.control_rate_hz(), std::string(name()));
   period_s_ = loop.period_s();
+  if (loop.stall_injector()) {
+    log_->warn("test stall injection in this loop: {}", loop.stall_injector()->describe());
+  }
   const dds::DataAvailableListener intake(
       trajectories_.handle(), [this] { on_trajectories(); },
       [this](const std::string& e) { log_->error("trajectory intake: {}", e); });
@@ -317,22 +355,21 @@ void Controller::run(const runtime::StopSource& stop) {
       update_health();
       health_.set_loop(loop.statistics());
     }
+    if (holding_started_ && last_step_ && now - *last_step_ > frozen_limit_) {
+      // This loop itself was frozen past the watchdogs: the drivers have
+      // braked meanwhile and the reference ran on. Start again from the arm.
+      const auto frozen_ms = std::chrono::duration<double, std::milli>(now - *last_step_).count();
+      log_->warn("control loop frozen for {:.0f} ms (watchdog {} ms): holding where the arm is",
+                 frozen_ms, frozen_limit_.count() / 1'000'000);
+      lose_control(armstack_REASON_TIMEOUT,
+                   fmt::format("control loop frozen for {:.0f} ms", frozen_ms));
+    }
     const bool fresh = joint_states_.fresh(state_timeout_, joints_);
     if (!fresh && holding_started_) {
       // The watchdog: without feedback nothing can be controlled; brake now
       // rather than leave it to the drivers' own command timeout.
       braking_ = true;
-      if (goal_) {
-        finish(armstack_GOAL_ABORTED, armstack_REASON_NOT_READY,
-               "joint states stopped arriving: joints braked");
-      }
-      if (pending_) {
-        status_.publish(pending_->id, armstack_GOAL_ABORTED, armstack_REASON_NOT_READY,
-                        "joint states stopped arriving before it started");
-        pending_.reset();
-      }
-      holding_started_ = false;
-      last_step_.reset();
+      lose_control(armstack_REASON_NOT_READY, "joint states stopped arriving: joints braked");
     }
     if (!fresh) {
       if (braking_) brake(tick_ns);

@@ -1,5 +1,6 @@
 #include "armstack/services/motor_driver.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "armstack/runtime/fixed_rate_loop.hpp"
@@ -28,6 +29,7 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
   const bool all_joints = context.joints.size() == robot_.joint_count();
   const auto n = static_cast<Eigen::Index>(robot_.joint_count());
   command_ = q_ = qd_ = held_ = qdd_others_ = previous_velocities_ = Eigen::VectorXd::Zero(n);
+  previous_state_ns_.assign(robot_.joint_count(), 0);
   std::vector<plant::DriveParams> drives;
   for (uint32_t j = 0; j < robot_.joint_count(); ++j) {
     drives.push_back(config::drive_params(robot_.proto.joints(static_cast<int>(j))));
@@ -74,6 +76,52 @@ void MotorDriver::take_commands(Clock::time_point now) {
   });
 }
 
+bool MotorDriver::update_brakes(Clock::time_point t) {
+  bool all_braked = true;
+  for (Joint& joint : joints_) {
+    // The watchdog: commands older than this engage the brake.
+    const bool braked = t - joint.command_received > command_timeout_;
+    if (braked != joint.braked) {
+      log_->info("joint {}: brake {}", joint.index,
+                 braked ? "engaged (no fresh commands)" : "released");
+      joint.braked = braked;
+    }
+    all_braked = all_braked && braked;
+  }
+  return all_braked;
+}
+
+void MotorDriver::advance_to(Clock::time_point now) {
+  if (others_) estimate_others();
+  while (sim_time_ < now) {
+    if (update_brakes(sim_time_)) {
+      // Braked joints do not move, and no command can arrive before the
+      // next tick: nothing to integrate up to now.
+      if (plant_) {
+        qd_.setZero();
+        (void)plant_->reset(plant_->joint_positions(), qd_);
+      } else {
+        for (Joint& joint : joints_) joint.drive.reset(joint.drive.state().joint_position, 0.0);
+      }
+      sim_time_ = now;
+      break;
+    }
+    // Equal sub-steps of at most max_substep_ up to `now`, re-judging the
+    // brakes at the start of each.
+    const Clock::duration left = now - sim_time_;
+    const auto substeps = (left + max_substep_ - Clock::duration(1)) / max_substep_;
+    const Clock::duration h = left / substeps;
+    const Clock::time_point end = sim_time_ + h;
+    const double dt = std::chrono::duration<double>(h).count();
+    if (plant_) {
+      step_coupled(dt);
+    } else {
+      step_separately(dt);
+    }
+    sim_time_ = substeps == 1 ? now : end;
+  }
+}
+
 void MotorDriver::step_coupled(double dt) {
   for (const Joint& joint : joints_)
     command_[joint.index] = joint.braked ? 0.0 : joint.torque_command;
@@ -100,14 +148,25 @@ void MotorDriver::step_coupled(double dt) {
   (void)plant_->reset(q_, qd_);
 }
 
-void MotorDriver::step_separately(double dt) {
-  if (others_) {
-    others_->update();
-    q_ = others_->positions();
-    qd_ = others_->velocities();
-    // The others' accelerations, once per tick for every joint served here.
-    qdd_others_ = (qd_ - previous_velocities_) / dt;
+void MotorDriver::estimate_others() {
+  others_->update();
+  q_ = others_->positions();
+  qd_ = others_->velocities();
+  // Each other joint's acceleration from its last two states, on their own
+  // times; held until a newer state comes.
+  for (uint32_t j = 0; j < robot_.joint_count(); ++j) {
+    const int64_t t = others_->state_time_ns(j);
+    if (t == previous_state_ns_[j]) continue;
+    const double dt = static_cast<double>(t - previous_state_ns_[j]) * 1e-9;
+    const auto i = static_cast<Eigen::Index>(j);
+    qdd_others_[i] =
+        previous_state_ns_[j] != 0 && dt > 0 ? (qd_[i] - previous_velocities_[i]) / dt : 0.0;
+    previous_velocities_[i] = qd_[i];
+    previous_state_ns_[j] = t;
   }
+}
+
+void MotorDriver::step_separately(double dt) {
   for (Joint& joint : joints_) {
     if (joint.braked) {
       joint.drive.reset(joint.drive.state().joint_position, 0.0);
@@ -127,10 +186,9 @@ void MotorDriver::step_separately(double dt) {
     }
     (void)joint.drive.step(joint.torque_command, plant::CommandMode::torque, load, dt);
   }
-  previous_velocities_ = qd_;
 }
 
-void MotorDriver::publish_states() {
+void MotorDriver::publish_states(int64_t time_ns) {
   for (Joint& joint : joints_) {
     const auto j = static_cast<int>(joint.index);
     const plant::DriveMeasurement measured = plant_ ? plant_->measure(j) : joint.drive.measure();
@@ -142,38 +200,31 @@ void MotorDriver::publish_states() {
     out.motor_torque_nm = joint.braked ? 0.0 : state.motor_torque;
     out.current_a = state.current;
     out.braked = joint.braked;
-    states_.write(out);
+    states_.write(out, time_ns);  // stamped with the instant it describes
   }
 }
 
 void MotorDriver::run(const runtime::StopSource& stop) {
-  runtime::FixedRateLoop loop(robot_.proto.driver_rate_hz());
-  const double dt = loop.period_s();
+  runtime::FixedRateLoop loop(robot_.proto.driver_rate_hz(), std::string(name()));
+  max_substep_ = std::min<Clock::duration>(std::chrono::nanoseconds(loop.period_ns()), 1ms);
+  if (loop.stall_injector()) {
+    log_->warn("test stall injection in this loop: {}", loop.stall_injector()->describe());
+  }
   runtime::prepare_loop_thread(realtime_, *log_);
   health_.set(runtime::ServiceState::ready);
   uint64_t ticks = 0;
+  sim_time_ = Clock::now();
   while (!stop.stop_requested()) {
     loop.wait_next();
     const auto now = Clock::now();
-    take_commands(now);
-    for (Joint& joint : joints_) {
-      // The watchdog: commands older than this engage the brake.
-      const bool braked = now - joint.command_received > command_timeout_;
-      if (braked != joint.braked) {
-        log_->info("joint {}: brake {}", joint.index,
-                   braked ? "engaged (no fresh commands)" : "released");
-        joint.braked = braked;
-      }
-    }
-    if (plant_) {
-      step_coupled(dt);
-    } else {
-      step_separately(dt);
-    }
-    publish_states();
+    const int64_t now_ns = dds_time();
+    advance_to(now);  // under the commands held since the last tick
+    publish_states(now_ns);
+    take_commands(now);  // these act from now on
+    update_brakes(now);
     if (++ticks % 100 == 0) health_.set_loop(loop.statistics());
   }
-  log_->info("loop statistics: {}", runtime::format(loop.statistics(), dt * 1e6));
+  log_->info("loop statistics: {}", runtime::format(loop.statistics(), loop.period_s() * 1e6));
 }
 
 }  // namespace armstack::services

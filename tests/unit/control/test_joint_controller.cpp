@@ -304,5 +304,139 @@ TEST(JointControllerErrors, ConstructorAndUpdateValidation) {
   EXPECT_EQ(c.update({1.0, 0.0, 0.0}, 0.0, 0.0).status, ControlStatus::invalid_input);
 }
 
+// Measurements that come late, twice, or out of order (update with the
+// instants the measurements describe).
+TEST(JointControllerTimed, ARepeatedMeasurementHoldsTheVelocityAndTheCatchUpIsNoSpike) {
+  PidGains g;
+  g.kd = 1.0;
+  g.derivative_filter_hz = 0.0;  // unfiltered: the raw velocity shows
+  JointController c(g, {});
+  c.reset(0.0);
+  const JointReference zero{};
+  (void)c.update(zero, zero, 0.0, 0.0, kDt);
+  (void)c.update(zero, zero, 0.001, 0.001, kDt);
+  EXPECT_DOUBLE_EQ(c.filtered_velocity(), 1.0);
+  // The sensor is late: the same measurement for 20 more calls.
+  for (int k = 0; k < 20; ++k) {
+    const ControlOutput u = c.update(zero, zero, 0.001, 0.001, kDt);
+    ASSERT_DOUBLE_EQ(c.filtered_velocity(), 1.0) << "a late sample is no standstill";
+    ASSERT_DOUBLE_EQ(u.feedback_nm, -0.001 * 0 - 1.0);
+  }
+  // It catches up: 21 ms later the joint is 21 mm on, at the same speed.
+  (void)c.update(zero, zero, 0.022, 0.022, kDt);
+  EXPECT_NEAR(c.filtered_velocity(), 1.0, 1e-12) << "no spike after the gap";
+  // An older measurement than the last one is not used for the derivative.
+  (void)c.update(zero, zero, 0.010, 0.010, kDt);
+  EXPECT_NEAR(c.filtered_velocity(), 1.0, 1e-12);
+  // The untimed form counts every call as a new sample dt later.
+  JointController untimed(g, {});
+  untimed.reset(0.0);
+  (void)untimed.update(zero, 0.001, kDt);
+  (void)untimed.update(zero, 0.001, kDt);
+  EXPECT_DOUBLE_EQ(untimed.filtered_velocity(), 0.0);
+}
+
+TEST(JointControllerTimed, ErrorAtTheMeasurementsInstantFeedForwardAtTheCommands) {
+  PidGains g;
+  g.kp = 10.0;
+  g.kd = 2.0;
+  g.derivative_filter_hz = 0.0;
+  JointController c(g, {0.5, 0.0, 1.0, 0.0});
+  c.reset(1.0, 0.5);
+  // The measurement describes t = 0 (q 1.0, moving at 0.5), the command t = 4 ms.
+  const JointReference at_measurement{1.0, 0.5, 0.0};
+  const JointReference at_command{1.002, 0.5, 3.0};
+  const ControlOutput u = c.update(at_command, at_measurement, 1.0, 0.0, kDt);
+  EXPECT_DOUBLE_EQ(u.feedback_nm, 0.0) << "on track at the measurement's instant";
+  EXPECT_DOUBLE_EQ(u.feedforward_nm, 0.5 * 3.0);
+  EXPECT_EQ(c.update(at_command, at_measurement, 1.0, std::nan(""), kDt).status,
+            ControlStatus::invalid_input);
+}
+
+// The services' protocol on one joint of the arm3r (its drive and gains):
+// the driver integrates the time that passed under the command it holds and
+// publishes (q, t) at each of its ticks; the controller, at its own ticks,
+// compares q with the reference at t and feeds forward the reference now.
+// Stalls freeze one loop or both: the driver's plant keeps moving under the
+// last command, the controller's commands stop coming. Tracking must stay
+// within a bound that grows with the stall and settle afterwards.
+struct StallRun {
+  double max_error_rad = 0;
+  double final_error_rad = 0;
+  double final_speed = 0;
+};
+
+StallRun run_with_stalls(double stall_s, bool driver_stalls, bool controller_stalls) {
+  DriveParams p;
+  p.j_eq = 0.925;
+  p.b_eq = 0.15;
+  p.gear_ratio = 0.25;
+  p.torque_limit_nm = 30.0;
+  PidGains g;
+  g.kp = 3330;
+  g.ki = 20000;
+  g.kd = 221;
+  g.derivative_filter_hz = 100;
+  g.output_limit_nm = 30;
+  g.integral_limit_nm = 3;
+  Drive d(p);
+  d.reset(0.0);
+  JointController c(g, {p.j_eq, p.b_eq, p.gear_ratio, 0.0});
+  c.reset(0.0);
+  const Quintic ref{0.0, 1.0, 2.0};
+  const auto stalled = [&](double t, bool on) {  // every 0.3 s, from 0.1 s on
+    return on && t > 0.1 && std::fmod(t - 0.1, 0.3) < stall_s;
+  };
+  constexpr double kTick = 1e-3, kPhase = 0.37e-3;  // the controller ticks 0.37 ms after
+  double plant_t = 0, held = 0, command = 0, measured_q = 0, measured_t = 0;
+  double last_control_t = -kTick;
+  StallRun out;
+  for (int k = 0; k < 3000; ++k) {  // 2 s move + 1 s hold
+    const double td = k * kTick;
+    if (!stalled(td, driver_stalls)) {
+      for (int n = static_cast<int>(std::ceil((td - plant_t) / kTick - 1e-9)); n > 0; --n) {
+        const double h = (td - plant_t) / n;
+        EXPECT_TRUE(plant::advanced(d.step(held, CommandMode::torque, 0.0, h)));
+        plant_t += h;
+      }
+      measured_q = d.state().joint_position;
+      measured_t = td;
+      held = command;
+      out.max_error_rad = std::max(out.max_error_rad, std::abs(measured_q - ref.at(td).position));
+    }
+    const double tc = td + kPhase;
+    if (!stalled(tc, controller_stalls)) {
+      const ControlOutput u =
+          c.update(ref.at(tc), ref.at(measured_t), measured_q, measured_t, tc - last_control_t);
+      EXPECT_EQ(u.status, ControlStatus::ok);
+      command = u.command_nm;
+      last_control_t = tc;
+    }
+  }
+  out.final_error_rad = std::abs(d.state().joint_position - 1.0);
+  out.final_speed = std::abs(d.state().joint_velocity);
+  return out;
+}
+
+TEST(JointControllerTimed, RidesOutStallsOfTheDriverTheControllerOrBoth) {
+  for (const double stall_ms : {0.0, 5.0, 20.0, 50.0, 90.0}) {
+    for (const auto& [driver, controller] : {std::pair{true, false}, {false, true}, {true, true}}) {
+      const StallRun r = run_with_stalls(stall_ms * 1e-3, driver, controller);
+      std::printf("stalls of %2.0f ms every 0.3 s in the %s: largest error %.2e rad, final %.1e\n",
+                  stall_ms,
+                  driver && controller ? "driver and controller"
+                  : driver             ? "driver"
+                                       : "controller",
+                  r.max_error_rad, r.final_error_rad);
+      // The open-loop drift in a stall of T under the last command, with
+      // room: about 1e-5 rad unstalled, growing with T.
+      EXPECT_LT(r.max_error_rad, 1e-4 + 0.2 * std::pow(stall_ms * 1e-3, 2))
+          << stall_ms << " ms, driver " << driver << ", controller " << controller;
+      EXPECT_LT(r.final_error_rad, 1e-5) << "settled after the move";
+      EXPECT_LT(r.final_speed, 1e-4) << "at rest, not swinging";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace armstack::control

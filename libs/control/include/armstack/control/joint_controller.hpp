@@ -11,12 +11,19 @@
 //   D    = kd (qd_ref - v_f)
 //
 // Derivative on measurement: v_f is the measured joint velocity, the backward
-// difference (q_k - q_{k-1}) / dt through a first-order low-pass at
+// difference (q_k - q_{k-1}) / h through a first-order low-pass at
 // derivative_filter_hz, discretised exactly for a measurement that is linear
-// between samples: v_f <- a v_f + (1 - a) (q_k - q_{k-1}) / dt, a = exp(-2 pi
-// f_c dt). derivative_filter_hz = 0 means no filter. The reference velocity
+// between samples: v_f <- a v_f + (1 - a) (q_k - q_{k-1}) / h, a = exp(-2 pi
+// f_c h). derivative_filter_hz = 0 means no filter. The reference velocity
 // enters analytically (it is not differentiated), so reference steps never kick
 // the derivative.
+//
+// Late and irregular samples: h is the time between the instants the two
+// measurements describe (measurement_time_s), not between the calls. A call
+// that sees the same measurement again (a late sensor) leaves v_f as it was
+// instead of reading a standstill, and the call after it does not read the
+// catch-up as a velocity spike. The integrator integrates over the call's dt,
+// the time that really passed; its term stays within integral_limit_nm.
 //
 // Anti-windup: conditional integration (clamping). The integrator is not
 // advanced in a step whose unclamped output exceeds the limit while the error
@@ -76,8 +83,19 @@ class JointController {
   void reset(double measured_position, double measured_velocity = 0.0);
 
   // One control period. load_torque_ff_joint: known load torque at the joint
-  // (N m, e.g. gravity g(q)), fed forward as n * tau.
+  // (N m, e.g. gravity g(q)), fed forward as n * tau. A new measurement every
+  // call, dt after the previous one.
   ControlOutput update(const JointReference& ref, double measured_position, double dt,
+                       double load_torque_ff_joint = 0.0);
+
+  // The same, with the instant the measurement describes (s, any clock that
+  // does not go back): the derivative works on those instants (see the top).
+  // `error_ref` is the reference at that instant (the error and derivative
+  // terms compare like with like), `ref` the one the command is for
+  // (feed-forward). A measurement older than the previous one is not used
+  // for the derivative.
+  ControlOutput update(const JointReference& ref, const JointReference& error_ref,
+                       double measured_position, double measurement_time_s, double dt,
                        double load_torque_ff_joint = 0.0);
 
   // T_ff alone (no state).
@@ -93,6 +111,8 @@ class JointController {
   FeedForwardModel model_;
   bool initialised_ = false;
   double previous_position_ = 0;
+  double previous_time_s_ = 0;  // the instant previous_position_ describes
+  bool history_timed_ = false;  // previous_time_s_ is known (false after reset)
   double velocity_filtered_ = 0;
   double integral_ = 0;
   ControlOutput last_{};

@@ -21,14 +21,23 @@ class JointStateCache {
   [[nodiscard]] const Eigen::VectorXd& velocities() const { return velocities_; }
   // Motor torque the drive reports as applied, N m.
   [[nodiscard]] const Eigen::VectorXd& motor_torques() const { return torques_; }
-  // Time since joint `j`'s last state; max() when none has come yet.
+  // The instant joint `j`'s latest state describes (its stamp.source_time_ns,
+  // wall clock, dds_time()); 0 when none has come yet.
+  [[nodiscard]] int64_t state_time_ns(uint32_t j) const { return state_ns_[j]; }
+  // Time since joint `j`'s last state was taken here; max() when none has come yet.
   [[nodiscard]] std::chrono::nanoseconds age(uint32_t j) const;
+  // How old joint `j`'s state is at wall time `now_ns`: now - its stamp, but
+  // never less than the time since it was taken here (a clock ahead of ours
+  // cannot make a state younger than that) nor more than `at_most`.
+  [[nodiscard]] std::chrono::nanoseconds state_age(uint32_t j, int64_t now_ns,
+                                                   std::chrono::nanoseconds at_most) const;
   [[nodiscard]] dds::Reader<armstack_JointState>& reader() { return reader_; }
 
  private:
   dds::Reader<armstack_JointState> reader_;
   Eigen::VectorXd positions_, velocities_, torques_;
   std::vector<std::chrono::steady_clock::time_point> received_;
+  std::vector<int64_t> state_ns_;
 };
 
 }  // namespace armstack::services

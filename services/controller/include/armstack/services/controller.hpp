@@ -45,7 +45,9 @@ class Controller final : public runtime::Service {
   bool start_pending(std::chrono::steady_clock::time_point now);
   void announce_start();  // EXECUTING status of the goal just started
   // One control step at `now`; commands carry its wall time `tick_ns`. The
-  // PID integrates over the time since the previous step.
+  // PID integrates over the time since the previous step (at most the state
+  // timeout) and compares each joint's state with the reference at the
+  // instant that state describes; the feed-forward is the reference at `now`.
   void step(std::chrono::steady_clock::time_point now, int64_t tick_ns);
   void check_goal(std::chrono::steady_clock::time_point now);
   void finish(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
@@ -54,6 +56,9 @@ class Controller final : public runtime::Service {
   // states return. Trajectory source gone (liveliness lost) mid-goal: hold
   // the reference where it is and abort the goal.
   void brake(int64_t tick_ns);
+  // Aborts the goal and any pending one with `why`; the next tick with fresh
+  // states holds the arm where it is (bumpless), as at start.
+  void lose_control(armstack_ReasonCode reason, const std::string& why);
   void check_trajectory_source();
 
   // The loop thread and the trajectory listener share everything below.
@@ -71,18 +76,23 @@ class Controller final : public runtime::Service {
   bool holding_started_ = false;
   Eigen::VectorXd hold_;  // joint positions held without a goal
   std::optional<ActiveGoal> goal_;
-  std::optional<ActiveGoal> pending_;  // received, waiting for its start time
-  uint64_t newest_plan_ = 0;           // plans with a lower plan_seq arrived late: dropped
-  trajectory::JointSample reference_;
+  std::optional<ActiveGoal> pending_;        // received, waiting for its start time
+  uint64_t newest_plan_ = 0;                 // plans with a lower plan_seq arrived late: dropped
+  trajectory::JointSample reference_;        // at the command's instant
+  trajectory::JointSample state_reference_;  // at a joint state's instant
   double period_s_ = 0;
   runtime::RealtimeMode realtime_;
   std::chrono::nanoseconds state_timeout_;
+  // Longest gap between steps that the loop rides out: past it the drivers
+  // have braked (command timeout) or the states are stale, so the goal ends.
+  std::chrono::nanoseconds frozen_limit_;
   bool braking_ = false;
   std::optional<ArmLoad> load_model_;  // gravity and inertia feed-forward
   Eigen::VectorXd load_torques_;
   std::unique_ptr<ControlLog> control_log_;
   std::vector<ControlLogJoint> log_row_;
   std::chrono::steady_clock::time_point started_;
+  int64_t started_wall_ns_ = 0;  // origin of the measurement times given to loops_
   std::optional<std::chrono::steady_clock::time_point> last_step_;
 };
 

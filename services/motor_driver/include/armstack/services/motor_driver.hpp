@@ -1,7 +1,17 @@
 #pragma once
-// Simulated motor drivers: a geared DC drive per joint, integrated at a fixed
-// rate from the latest motor command, publishing joint states. Without fresh
-// commands the brake holds the joint.
+// Simulated motor drivers: a geared DC drive per joint under the latest motor
+// command, publishing joint states at a fixed rate. Without fresh commands the
+// brake holds the joint.
+//
+// Faithful to time: a real arm keeps moving while its driver is descheduled,
+// so every tick integrates the wall-clock (CLOCK_MONOTONIC) time that really
+// passed since the last one, in equal sub-steps of at most one period, each
+// joint under the command it held (commands taken at a tick act from that
+// tick on) or under its brake from the moment that command is older than the
+// watchdog's command timeout. A late tick therefore catches up instead of
+// leaving the simulated arm behind the controller's clock, and each joint
+// state is stamped with the instant it describes (stamp.source_time_ns: the
+// tick's wall time, dds_time()).
 //
 // The arm's rigid-body load (robot config `load { … }`):
 // - a driver serving every joint integrates the coupled arm exactly
@@ -30,19 +40,27 @@ class MotorDriver final : public runtime::Service {
   void run(const runtime::StopSource& stop) override;
 
  private:
+  using Clock = std::chrono::steady_clock;
+
   struct Joint {
     uint32_t index;
     plant::Drive drive;  // used when the joints are not all here (else plant_)
     std::optional<plant::JointLoadModel> load;
     double torque_command = 0;
-    std::chrono::steady_clock::time_point command_received{};
+    Clock::time_point command_received{};  // {} = brake commanded
     bool braked = true;
   };
 
-  void take_commands(std::chrono::steady_clock::time_point now);
+  void take_commands(Clock::time_point now);
+  // Integrates from sim_time_ to `now` (see the top of this file).
+  void advance_to(Clock::time_point now);
+  // Brakes each joint whose command is older than the timeout at time `t`
+  // (logging changes); true when every joint is braked.
+  bool update_brakes(Clock::time_point t);
+  void estimate_others();  // the other joints' states, for a per-joint load
   void step_coupled(double dt);
   void step_separately(double dt);
-  void publish_states();
+  void publish_states(int64_t time_ns);
 
   const config::RobotConfig& robot_;
   std::shared_ptr<spdlog::logger> log_;
@@ -51,10 +69,14 @@ class MotorDriver final : public runtime::Service {
   std::vector<Joint> joints_;
   std::vector<int> slot_of_joint_;  // robot joint index -> entry in joints_, -1 when not ours
   runtime::RealtimeMode realtime_;
-  std::chrono::steady_clock::duration command_timeout_;
+  Clock::duration command_timeout_;
+  Clock::duration max_substep_{};          // one period of the loop, at most 1 ms
+  Clock::time_point sim_time_{};           // the instant the simulated arm is at
   std::optional<plant::ArmPlant> plant_;   // every joint here
   std::optional<JointStateCache> others_;  // some joints here, with a load
-  Eigen::VectorXd previous_velocities_;    // of the others, for their accelerations
+  // The others' previous velocities and state times, for their accelerations.
+  Eigen::VectorXd previous_velocities_;
+  std::vector<int64_t> previous_state_ns_;
   // Workspace, one entry per robot joint, sized once (no allocation per tick).
   Eigen::VectorXd command_, q_, qd_, held_, qdd_others_;
   bool load_error_logged_ = false;

@@ -1,0 +1,175 @@
+#include "control_chain.hpp"
+
+#include <signal.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "armstack/model/robot_kinematics.hpp"
+#include "armstack/runtime/topics.hpp"
+
+namespace armstack::testing {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+void ControlChainTest::start(const std::string& robot_file,
+                             const std::map<std::string, std::string>& extra_env,
+                             bool with_gripper) {
+  config_ = source_path("deploy/robots/" + robot_file);
+  robot_ = config::load_robot(config_);
+  env_ = extra_env;
+  env_["ARMSTACK_DOMAIN"] = std::to_string(domain_.id());
+  std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::replace(name.begin(), name.end(), '/', '_');
+  logs_ = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/logs/" + name;
+  std::filesystem::create_directories(logs_);
+  control_log_ = logs_ + "/control.csv";
+  std::vector<std::string> services{"armstack_motor_driver", "armstack_controller", "armstack_ik",
+                                    "armstack_planner"};
+  if (with_gripper) services.emplace_back("armstack_gripper");
+  for (const std::string& service : services) {
+    std::vector<std::string> argv{bin(service), "--robot", config_, "--domain",
+                                  std::to_string(domain_.id())};
+    if (service == "armstack_controller") argv.insert(argv.end(), {"--control-log", control_log_});
+    processes_.emplace_back(argv, env_, logs_ + "/" + service + ".log");
+  }
+  participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain_.id(), {}});
+  states_ = std::make_unique<dds::Reader<armstack_JointState>>(
+      *participant_, runtime::topics::name(robot_.name(), runtime::topics::kJointState),
+      dds::profile("state"));
+  statuses_ = std::make_unique<dds::Reader<armstack_GoalStatus>>(
+      *participant_, runtime::topics::name(robot_.name(), runtime::topics::kGoalStatus),
+      dds::profile("status"));
+  health_ = std::make_unique<runtime::HealthMonitor>(*participant_, robot_.name());
+  wait_until(
+      [&] { return health_->ready("planner") && (!with_gripper || health_->ready("gripper")); },
+      20s, "services ready");
+}
+
+void ControlChainTest::TearDown() {
+  for (auto& p : processes_) ::kill(p.pid(), SIGCONT);  // never leave one stopped
+  for (auto it = processes_.rbegin(); it != processes_.rend(); ++it) {
+    if (!it->poll()) {
+      EXPECT_EQ(it->stop(), 0) << it->name() << ":\n" << it->output();
+    }
+  }
+}
+
+std::string ControlChainTest::logs() const {
+  std::string text;
+  for (const auto& p : processes_) text += "---- " + p.name() + "\n" + p.output();
+  return text;
+}
+
+CommandResult ControlChainTest::cli(std::vector<std::string> args) {
+  args.insert(args.begin(), bin("armstack"));
+  args.insert(args.end(), {"--robot", config_, "--domain", std::to_string(domain_.id())});
+  return run_command(args, env_, 90s);
+}
+
+const runtime::HealthMonitor::Entry* ControlChainTest::entry(const std::string& service) {
+  for (const auto& [key, e] : health_->entries()) {
+    if (e.service == service && Clock::now() - e.received < 1s) return &e;
+  }
+  return nullptr;
+}
+
+std::vector<bool> ControlChainTest::braked_flags() {
+  std::vector<bool> braked(robot_.joint_count());
+  std::vector<bool> seen(robot_.joint_count());
+  const auto deadline = Clock::now() + 5s;
+  while (std::find(seen.begin(), seen.end(), false) != seen.end() && Clock::now() < deadline) {
+    states_->take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
+      if (s.joint < braked.size()) {
+        braked[s.joint] = s.braked;
+        seen[s.joint] = true;
+      }
+    });
+    std::this_thread::sleep_for(1ms);
+  }
+  return braked;
+}
+
+bool ControlChainTest::wait_braked(bool braked, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  while (Clock::now() < deadline) {
+    const auto flags = braked_flags();
+    if (std::all_of(flags.begin(), flags.end(), [&](bool b) { return b == braked; })) return true;
+  }
+  return false;
+}
+
+std::optional<armstack_GoalState> ControlChainTest::wait_status(uint64_t id,
+                                                                armstack_GoalState wanted,
+                                                                std::chrono::milliseconds timeout,
+                                                                std::string* text) {
+  const auto deadline = Clock::now() + timeout;
+  std::optional<armstack_GoalState> last;
+  while (Clock::now() < deadline) {
+    statuses_->take_each([&](const armstack_GoalStatus& s, const dds_sample_info_t&) {
+      if (s.goal_id != id) return;
+      if (!last || *last != wanted) {
+        last = s.state;
+        if (text != nullptr) *text = s.text;
+      }
+    });
+    if (last == wanted) return last;
+    std::this_thread::sleep_for(2ms);
+  }
+  return last;
+}
+
+TrackingError ControlChainTest::tracking_error(std::optional<uint64_t> id) {
+  std::ifstream in(control_log_);
+  std::string line;
+  std::vector<std::string> header;
+  while (std::getline(in, line)) {
+    if (line.rfind('#', 0) == 0) continue;
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) header.push_back(c);
+    break;
+  }
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << "control log column " << name;
+    return static_cast<size_t>(it - header.begin());
+  };
+  const auto kinematics = model::make_kinematics(robot_);
+  const auto dof = static_cast<Eigen::Index>(robot_.joint_count());
+  const size_t goal_column = column("goal_id");
+  std::vector<size_t> q_column, q_ref_column;
+  for (Eigen::Index j = 0; j < dof; ++j) {
+    q_column.push_back(column("q_" + std::to_string(j)));
+    q_ref_column.push_back(column("q_ref_" + std::to_string(j)));
+  }
+  double sum = 0;
+  TrackingError out;
+  while (std::getline(in, line)) {
+    if (line.rfind('#', 0) == 0) continue;
+    std::vector<double> v;
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) v.push_back(std::stod(c));
+    const auto goal = static_cast<uint64_t>(v[goal_column]);
+    if (id ? goal != *id : goal == 0) continue;
+    Eigen::VectorXd q(dof), q_ref(dof);
+    for (Eigen::Index j = 0; j < dof; ++j) {
+      q[j] = v[q_column[static_cast<size_t>(j)]];
+      q_ref[j] = v[q_ref_column[static_cast<size_t>(j)]];
+    }
+    const auto p = kinematics->forward(q), p_ref = kinematics->forward(q_ref);
+    if (!p || !p_ref) continue;
+    const double e = (*p - *p_ref).norm();
+    sum += e * e;
+    out.max_m = std::max(out.max_m, e);
+    ++out.rows;
+  }
+  EXPECT_GT(out.rows, 100) << "control log rows of goal " << (id ? std::to_string(*id) : "any");
+  out.rms_m = out.rows > 0 ? std::sqrt(sum / out.rows) : NAN;
+  return out;
+}
+
+}  // namespace armstack::testing

@@ -1,0 +1,83 @@
+#pragma once
+// The control chain as separate processes (motor driver, controller with a
+// --control-log, ik, planner, and the gripper for robots with one) on a
+// private domain, with the helpers the control and stall tests share.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "armstack/config/robot.hpp"
+#include "armstack/dds/topic.hpp"
+#include "armstack/runtime/health.hpp"
+#include "armstack/testing/process.hpp"
+#include "armstack/testing/test_domain.hpp"
+
+namespace armstack::testing {
+
+// Cartesian tracking error from a control log: forward kinematics of the
+// measured joints against that of the reference at the instant each
+// measurement describes.
+struct TrackingError {
+  double rms_m = 0;
+  double max_m = 0;
+  int rows = 0;
+};
+
+class ControlChainTest : public ::testing::Test {
+ protected:
+  enum Service { kDriver, kController, kIk, kPlanner, kGripper };
+
+  // Starts the chain for deploy/robots/<robot_file> with `extra_env` added to
+  // every service's environment, and waits until the planner (and the
+  // gripper, when started) is ready.
+  void start(const std::string& robot_file,
+             const std::map<std::string, std::string>& extra_env = {}, bool with_gripper = false);
+  void TearDown() override;
+
+  template <class Predicate>
+  void wait_until(Predicate done, std::chrono::milliseconds timeout, const std::string& what) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (true) {
+      health_->update();
+      if (done()) return;
+      ASSERT_LT(std::chrono::steady_clock::now(), deadline)
+          << "timed out waiting for " << what << "\n"
+          << logs();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+
+  [[nodiscard]] std::string logs() const;
+  CommandResult cli(std::vector<std::string> args);
+  // The health entry of `service` (any instance), or nullptr.
+  const runtime::HealthMonitor::Entry* entry(const std::string& service);
+  // Latest braked flags of every joint, after fresh samples of each.
+  std::vector<bool> braked_flags();
+  // Polls braked_flags() until every joint's flag is `braked` (up to `timeout`).
+  bool wait_braked(bool braked, std::chrono::milliseconds timeout);
+  // The latest status of goal `id`, waiting up to `timeout` for `wanted`.
+  std::optional<armstack_GoalState> wait_status(uint64_t id, armstack_GoalState wanted,
+                                                std::chrono::milliseconds timeout,
+                                                std::string* text = nullptr);
+  // Over the control-log rows of goal `id`, or of every goal when empty.
+  // The controller must have stopped (it flushes its log).
+  TrackingError tracking_error(std::optional<uint64_t> id = std::nullopt);
+
+  TestDomain domain_;
+  std::string config_, logs_, control_log_;
+  config::RobotConfig robot_;
+  std::map<std::string, std::string> env_;
+  std::vector<Process> processes_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Reader<armstack_JointState>> states_;
+  std::unique_ptr<dds::Reader<armstack_GoalStatus>> statuses_;
+  std::unique_ptr<runtime::HealthMonitor> health_;
+};
+
+}  // namespace armstack::testing
