@@ -13,7 +13,16 @@
 // FixedRateLoop and real-time setup, no DDS, no work) measures what the OS gives a
 // 1 kHz thread here. ratio = controller jitter p99 / bare jitter p99.
 //
-// Usage: bench_loop [--json] [--seconds N] [--domain D]
+// Tracking through stalls: then, for each stall setting (none, and stalls of
+// 5-20, 30-60 and 50-90 ms three times a second injected into both the motor
+// driver's and the controller's loops, ARMSTACK_INJECT_STALLS), --tracking-runs
+// times: the whole chain (driver, controller with --control-log, ik, planner)
+// on a private domain, the LIN move (0.35, 0.25, 0.55) m in 2 s sent with
+// `armstack goal`, and its Cartesian tracking error (RMS and largest) from the
+// control log. A bare loop runs beside each move: what the host did to a 1 kHz
+// thread meanwhile (its jitter p99 and its longest period).
+//
+// Usage: bench_loop [--json] [--seconds N] [--tracking-runs N] [--domain D]
 #include <fcntl.h>
 #include <sched.h>
 
@@ -27,6 +36,7 @@
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/realtime.hpp"
 #include "armstack/runtime/stop.hpp"
+#include "armstack/services/control_log.hpp"
 
 namespace armstack::bench {
 namespace {
@@ -34,6 +44,7 @@ namespace {
 struct Options {
   bool json = false;
   int seconds = 60;
+  int tracking_runs = 3;
   std::optional<uint32_t> domain;
   int bare_loop_seconds = 0;  // hidden: be the bare loop
   int burn_seconds = 0;       // hidden: spin a core
@@ -192,6 +203,112 @@ Json run_phase(const std::string& phase, const Options& o, uint32_t domain, cons
   return out;
 }
 
+struct StallSetting {
+  std::string name;
+  int min_ms = 0, max_ms = 0;  // 0: no stalls
+};
+
+// One LIN move through the whole chain under `setting`; seeds differ per run.
+Json tracking_run(const StallSetting& setting, int run, uint32_t domain, const Paths& paths) {
+  const std::string robot_file = (paths.source / "deploy/robots/arm3r.pbtxt").string();
+  const std::string d = std::to_string(domain);
+  const std::string tag = "track-" + std::to_string(setting.max_ms) + "-" + std::to_string(run);
+  std::map<std::string, std::string> env{{"ARMSTACK_INJECT_STALLS", ""}};
+  if (setting.max_ms > 0) {
+    const std::string length =
+        std::to_string(setting.min_ms) + "-" + std::to_string(setting.max_ms) + "ms@3hz/seed=";
+    env["ARMSTACK_INJECT_STALLS"] = "motor_driver:" + length + std::to_string(2 * run + 1) +
+                                    ",controller:" + length + std::to_string(2 * run + 2);
+  }
+  const fs::path control_log = paths.logs / (tag + "-control.csv");
+  std::vector<std::unique_ptr<Child>> services;
+  for (const std::string service : {"motor_driver", "controller", "ik", "planner"}) {
+    std::vector<std::string> argv{(paths.bin / ("armstack_" + service)).string(), "--robot",
+                                  robot_file, "--domain", d};
+    if (service == "controller") argv.insert(argv.end(), {"--control-log", control_log.string()});
+    if (service == "motor_driver" || service == "controller") {
+      argv.insert(argv.end(), {"--realtime", "auto"});
+    }
+    services.push_back(std::make_unique<Child>(
+        start(argv, paths.logs / (tag + "-" + service + ".log"), env), service));
+  }
+  Child bare(start({paths.self.string(), "--bare-loop", "6"}, paths.logs / (tag + "-bare.json")),
+             "bare loop");
+  const fs::path goal_out = paths.logs / (tag + "-goal.json");
+  Child goal(start({(paths.bin / "armstack").string(), "goal", "--robot", robot_file, "--domain", d,
+                    "--xyz", "0.35", "0.25", "0.55", "--duration", "2.0", "--wait", "--json"},
+                   goal_out),
+             "armstack goal", 1s);
+  const auto deadline = Clock::now() + 60s;
+  while (!goal.poll() && Clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  const int goal_exit = goal.stop(1s);
+  // Stopping the controller flushes its log.
+  (void)services[1]->stop(5s);
+  for (auto& service : services) (void)service->stop(5s);
+  const auto bare_deadline = Clock::now() + 10s;
+  while (!bare.poll() && Clock::now() < bare_deadline) std::this_thread::sleep_for(10ms);
+  Json out;
+  out["goal_exit_code"] = goal_exit;
+  std::ifstream goal_in(goal_out);
+  std::string text((std::istreambuf_iterator<char>(goal_in)), std::istreambuf_iterator<char>());
+  const auto brace = text.rfind("\n{");
+  const Json result =
+      Json::parse(brace == std::string::npos ? text : text.substr(brace + 1), nullptr, false);
+  out["goal_state"] = result.is_object() ? result.value("state", "?") : "no answer";
+  const services::TrackingError e =
+      services::tracking_error(control_log.string(), config::load_robot(robot_file));
+  out["rms_mm"] = number(e.rms_m * 1e3, 1e4);
+  out["max_mm"] = number(e.max_m * 1e3, 1e4);
+  out["ticks"] = e.rows;
+  std::ifstream bare_in(paths.logs / (tag + "-bare.json"));
+  std::string bare_line;
+  if (std::getline(bare_in, bare_line) && !bare_line.empty()) {
+    const Json b = Json::parse(bare_line, nullptr, false);
+    if (b.is_object()) {
+      out["bare_jitter_p99_us"] = b["jitter_us"]["p99"];
+      out["bare_period_max_us"] = b["period_us"]["max"];
+    }
+  }
+  return out;
+}
+
+Json run_tracking(const Options& o, uint32_t domain, const Paths& paths,
+                  const runtime::StopSource& stop) {
+  Json out = Json::object();
+  for (const StallSetting& setting :
+       {StallSetting{"none"}, StallSetting{"5-20 ms", 5, 20}, StallSetting{"30-60 ms", 30, 60},
+        StallSetting{"50-90 ms", 50, 90}}) {
+    if (!o.json) std::cerr << "[tracking] stalls " << setting.name << "\n";
+    Json runs = Json::array();
+    std::vector<double> rms, max, bare_p99, bare_max;
+    int succeeded = 0;
+    for (int run = 0; run < o.tracking_runs && !stop.stop_requested(); ++run) {
+      Json r = tracking_run(setting, run, domain, paths);
+      if (r["goal_state"] == "succeeded") ++succeeded;
+      rms.push_back(r["rms_mm"].is_number() ? r["rms_mm"].get<double>() : std::nan(""));
+      max.push_back(r["max_mm"].is_number() ? r["max_mm"].get<double>() : std::nan(""));
+      bare_p99.push_back(r.value("bare_jitter_p99_us", std::nan("")));
+      bare_max.push_back(r.value("bare_period_max_us", std::nan("")));
+      runs.push_back(std::move(r));
+    }
+    const auto worst = [](const std::vector<double>& v) {
+      return v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end());
+    };
+    out[setting.name] = Json{
+        {"stalls",
+         setting.max_ms == 0 ? "none" : setting.name + ", 3 per second, driver and controller"},
+        {"goals_succeeded", succeeded},
+        {"runs", runs.size()},
+        {"rms_mm_median", number(percentile(rms, 0.5), 1e4)},
+        {"max_mm_median", number(percentile(max, 0.5), 1e4)},
+        {"max_mm_worst", number(worst(max), 1e4)},
+        {"bare_jitter_p99_us_median", number(percentile(bare_p99, 0.5))},
+        {"bare_period_max_us_worst", number(worst(bare_max))},
+        {"each_run", runs}};
+  }
+  return out;
+}
+
 double at(const Json& j, std::initializer_list<const char*> path) {
   const Json* p = &j;
   for (const char* k : path) {
@@ -217,6 +334,16 @@ void print_table(const Json& out) {
   }
   std::printf("\ngoal: p99 jitter < 50 us and no overrun for the controller and driver: %s\n",
               out["goal_met"].get<bool>() ? "met" : "NOT met");
+  if (!out.contains("tracking")) return;
+  std::printf("\nLIN move (0.35, 0.25, 0.55) m in 2 s, stalls in driver and controller:\n");
+  std::printf("%-10s %9s %11s %12s %11s %16s %18s\n", "stalls", "succeeded", "RMS mm (p50)",
+              "largest (p50)", "largest max", "bare jitter p99", "bare longest period");
+  for (const auto& [name, t] : out["tracking"].items()) {
+    std::printf("%-10s %5d/%-3d %11.4f %12.4f %11.4f %13.1f us %15.1f us\n", name.c_str(),
+                t["goals_succeeded"].get<int>(), static_cast<int>(t["runs"].get<size_t>()),
+                at(t, {"rms_mm_median"}), at(t, {"max_mm_median"}), at(t, {"max_mm_worst"}),
+                at(t, {"bare_jitter_p99_us_median"}), at(t, {"bare_period_max_us_worst"}));
+  }
 }
 
 int run(const Options& o) {
@@ -251,6 +378,9 @@ int run(const Options& o) {
   out["phases"] = phases;
   out["goal"] = "p99 jitter < 50 us, no overrun (controller and motor_driver, both phases)";
   out["goal_met"] = met;
+  if (o.tracking_runs > 0 && !stop.stop_requested()) {
+    out["tracking"] = run_tracking(o, domain, paths, stop);
+  }
   if (o.json) {
     std::cout << out.dump() << std::endl;
   } else {
@@ -267,10 +397,15 @@ namespace {
 int run_command_line(int argc, char** argv) {
   armstack::bench::program_name() = "bench_loop";
   armstack::bench::Options o;
-  CLI::App app("bench_loop: 1 kHz loop period jitter and CPU, idle and with the other core loaded");
+  CLI::App app(
+      "bench_loop: 1 kHz loop period jitter and CPU, idle and with the other core loaded; "
+      "tracking of a LIN move with and without injected stalls");
   app.add_flag("--json", o.json, "one JSON object on stdout");
   app.add_option("--seconds", o.seconds, "length of each phase (default 60)")
       ->check(CLI::Range(1, 3600));
+  app.add_option("--tracking-runs", o.tracking_runs,
+                 "LIN moves per stall setting for the tracking table (default 3; 0: none)")
+      ->check(CLI::Range(0, 100));
   uint32_t domain = 0;
   auto* domain_option = app.add_option("--domain", domain, "DDS domain (default: a free one)");
   app.add_option("--bare-loop", o.bare_loop_seconds)->group("");

@@ -52,6 +52,6 @@ add_dependencies(test_integration_accuracy armstack armstack_allinone)
 
 armstack_add_gtest(NAME test_integration_control SOURCES test_control.cpp test_stalls.cpp
     control_chain.cpp
-  DEPS armstack::test_support nlohmann_json::nlohmann_json LABELS integration TIMEOUT 120)
+  DEPS armstack::test_support armstack::service_controller nlohmann_json::nlohmann_json LABELS integration TIMEOUT 120)
 add_dependencies(test_integration_control armstack armstack_planner armstack_ik
   armstack_controller armstack_motor_driver armstack_gripper)

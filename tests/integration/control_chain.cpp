@@ -3,12 +3,8 @@
 #include <signal.h>
 
 #include <algorithm>
-#include <cmath>
-#include <fstream>
-#include <sstream>
 #include <thread>
 
-#include "armstack/model/robot_kinematics.hpp"
 #include "armstack/runtime/topics.hpp"
 
 namespace armstack::testing {
@@ -124,51 +120,8 @@ std::optional<armstack_GoalState> ControlChainTest::wait_status(uint64_t id,
 }
 
 TrackingError ControlChainTest::tracking_error(std::optional<uint64_t> id) {
-  std::ifstream in(control_log_);
-  std::string line;
-  std::vector<std::string> header;
-  while (std::getline(in, line)) {
-    if (line.rfind('#', 0) == 0) continue;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) header.push_back(c);
-    break;
-  }
-  const auto column = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    EXPECT_NE(it, header.end()) << "control log column " << name;
-    return static_cast<size_t>(it - header.begin());
-  };
-  const auto kinematics = model::make_kinematics(robot_);
-  const auto dof = static_cast<Eigen::Index>(robot_.joint_count());
-  const size_t goal_column = column("goal_id");
-  std::vector<size_t> q_column, q_ref_column;
-  for (Eigen::Index j = 0; j < dof; ++j) {
-    q_column.push_back(column("q_" + std::to_string(j)));
-    q_ref_column.push_back(column("q_ref_" + std::to_string(j)));
-  }
-  double sum = 0;
-  TrackingError out;
-  while (std::getline(in, line)) {
-    if (line.rfind('#', 0) == 0) continue;
-    std::vector<double> v;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) v.push_back(std::stod(c));
-    const auto goal = static_cast<uint64_t>(v[goal_column]);
-    if (id ? goal != *id : goal == 0) continue;
-    Eigen::VectorXd q(dof), q_ref(dof);
-    for (Eigen::Index j = 0; j < dof; ++j) {
-      q[j] = v[q_column[static_cast<size_t>(j)]];
-      q_ref[j] = v[q_ref_column[static_cast<size_t>(j)]];
-    }
-    const auto p = kinematics->forward(q), p_ref = kinematics->forward(q_ref);
-    if (!p || !p_ref) continue;
-    const double e = (*p - *p_ref).norm();
-    sum += e * e;
-    out.max_m = std::max(out.max_m, e);
-    ++out.rows;
-  }
+  const TrackingError out = services::tracking_error(control_log_, robot_, id);
   EXPECT_GT(out.rows, 100) << "control log rows of goal " << (id ? std::to_string(*id) : "any");
-  out.rms_m = out.rows > 0 ? std::sqrt(sum / out.rows) : NAN;
   return out;
 }
 

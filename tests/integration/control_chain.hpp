@@ -15,19 +15,13 @@
 #include "armstack/config/robot.hpp"
 #include "armstack/dds/topic.hpp"
 #include "armstack/runtime/health.hpp"
+#include "armstack/services/control_log.hpp"
 #include "armstack/testing/process.hpp"
 #include "armstack/testing/test_domain.hpp"
 
 namespace armstack::testing {
 
-// Cartesian tracking error from a control log: forward kinematics of the
-// measured joints against that of the reference at the instant each
-// measurement describes.
-struct TrackingError {
-  double rms_m = 0;
-  double max_m = 0;
-  int rows = 0;
-};
+using services::TrackingError;
 
 class ControlChainTest : public ::testing::Test {
  protected:
@@ -65,8 +59,9 @@ class ControlChainTest : public ::testing::Test {
   std::optional<armstack_GoalState> wait_status(uint64_t id, armstack_GoalState wanted,
                                                 std::chrono::milliseconds timeout,
                                                 std::string* text = nullptr);
-  // Over the control-log rows of goal `id`, or of every goal when empty.
-  // The controller must have stopped (it flushes its log).
+  // services::tracking_error of this run's control log (goal `id`, or every
+  // goal), expecting more than 100 rows. The controller must have stopped
+  // (it flushes its log).
   TrackingError tracking_error(std::optional<uint64_t> id = std::nullopt);
 
   TestDomain domain_;

@@ -175,11 +175,20 @@ TEST_F(Motion, PreemptionKeepsTheReferenceVelocityContinuous) {
   const json j = json::parse(second.out);
   EXPECT_EQ(j["state"], "succeeded");
   EXPECT_LT(j["error_mm"].get<double>(), 1.0);
+  // The first goal was still running: it was preempted (else this tested
+  // nothing but two moves in a row).
+  bool preempted = false;
+  statuses_->take_each([&](const armstack_GoalStatus& s, const dds_sample_info_t&) {
+    preempted |= s.goal_id == first_id && s.state == armstack_GOAL_PREEMPTED;
+  });
+  EXPECT_TRUE(preempted) << "goal " << first_id << " was not preempted";
   EXPECT_LT(largest_implied_acceleration(), acceleration_bound());
 }
 
 TEST_F(Motion, CancelBringsTheArmToAControlledStop) {
-  const auto first = cli({"goal", "--xyz", "-0.2", "0.45", "0.5", "--duration", "3", "--json"});
+  // 5 s: the cancel command's own start-up (discovery, the planner's
+  // readiness) has seconds to spare on a busy host.
+  const auto first = cli({"goal", "--xyz", "-0.2", "0.45", "0.5", "--duration", "5", "--json"});
   ASSERT_EQ(first.exit_code, 0) << first.err;
   const uint64_t id = json::parse(first.out)["goal_id"];
   wait_progress(id, 0.3);

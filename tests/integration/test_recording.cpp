@@ -243,10 +243,13 @@ TEST_F(Recording, RecordReplayRecordGivesTheSameSamplesInOrder) {
   Process recorder({testing::bin("armstack"), "record", "-o", second.string(), "--domain",
                     std::to_string(fresh.id()), "--topics", robot_.name() + "/.*"},
                    {}, dir_ / "record_again.log");
-  std::this_thread::sleep_for(500ms);  // joined the domain
-  const auto replay = armstack_cli(
-      {"replay", first.string(), "--domain", std::to_string(fresh.id()), "--exclude", "health"});
+  // The recorder subscribes to each replayed topic after a type lookup:
+  // the replay waits for all of them (up to 20 s) before the first message.
+  const auto replay =
+      armstack_cli({"replay", first.string(), "--domain", std::to_string(fresh.id()), "--exclude",
+                    "health", "--wait", "20"});
   ASSERT_EQ(replay.exit_code, 0) << replay.out << replay.err;
+  EXPECT_EQ(replay.err.find("no reader of"), std::string::npos) << replay.err;
   std::this_thread::sleep_for(500ms);  // the last samples are in the recorder's queue
   EXPECT_EQ(recorder.stop(), 0) << recorder.output();
 

@@ -1,4 +1,4 @@
-add_library(armstack_test_support STATIC src/process.cpp src/test_domain.cpp src/joint_states.cpp)
+add_library(armstack_test_support STATIC src/process.cpp src/test_domain.cpp src/joint_states.cpp src/wake_probe.cpp)
 add_library(armstack::test_support ALIAS armstack_test_support)
 target_include_directories(armstack_test_support PUBLIC include)
 target_link_libraries(armstack_test_support PUBLIC armstack::service_common GTest::gtest)

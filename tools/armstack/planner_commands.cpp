@@ -97,16 +97,23 @@ class PlannerSession {
       std::this_thread::sleep_for(10ms);
       health_.update();
     }
-    // A logger subscribes to a new writer only after it has discovered it
-    // and looked up its type, so a message sent at the first match would be
-    // missing from its recording: wait for its reader too, briefly. Services
-    // report health every 100 ms, so listen one round more to see a logger.
-    const auto heard = Clock::now() + 150ms;
-    while (health_.ready_count("logger") == 0 && Clock::now() < heard) {
+    // A logger (the logger service, or `armstack record --robot`) subscribes
+    // to a new writer only after it has discovered it and looked up its
+    // type, so a message sent at the first match would be missing from its
+    // recording: wait for its reader too, briefly. Services report health
+    // every 100 ms: listen one round more, and until every health writer
+    // already matched has been heard from (at most 1 s), to see a logger.
+    const auto listening = Clock::now();
+    const auto loggers_ready = [&] {
+      return health_.ready_count("logger") + health_.ready_count("recorder");
+    };
+    while (Clock::now() < listening + 1s &&
+           (Clock::now() < listening + 150ms || health_.unheard_writers() > 0) &&
+           loggers_ready() == 0) {
       std::this_thread::sleep_for(10ms);
       health_.update();
     }
-    const size_t loggers = health_.ready_count("logger");
+    const size_t loggers = loggers_ready();
     if (loggers == 0) return true;
     const size_t readers = health_.ready_count("planner") + loggers;
     const auto logger_deadline = std::min<decltype(deadline)>(deadline, Clock::now() + 5s);

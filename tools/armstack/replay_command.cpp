@@ -178,6 +178,11 @@ Run add_replay_command(CLI::App& app) {
     sigaction(SIGTERM, &old_term, nullptr);
     const double took =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    for (const std::string& topic : replayer.unmatched_at_start()) {
+      std::cerr << "replay: warning: no reader of " << topic << " within --wait " << *wait_s
+                << " s; its messages went out while nobody listened (give a late reader, such "
+                   "as a recorder that looks up types, a longer --wait)\n";
+    }
     std::cerr << "replay: " << published << " messages on " << replayer.channels().size()
               << " topics in " << took << " s" << (g_signal.load() ? " (interrupted)" : "") << "\n";
     uint64_t skipped = 0;

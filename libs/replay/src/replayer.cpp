@@ -162,8 +162,9 @@ struct Replayer::Impl {
   std::map<uint16_t, std::unique_ptr<RawWriter>> writers;
   std::vector<ChannelSummary> summaries;
   std::vector<std::string> skipped;
-  uint64_t window_start = 0;  // log_time ns, inclusive
-  uint64_t window_end = 0;    // log_time ns, inclusive
+  std::vector<std::string> unmatched;  // topics without a reader when the replay began
+  uint64_t window_start = 0;           // log_time ns, inclusive
+  uint64_t window_end = 0;             // log_time ns, inclusive
 
   mutable std::mutex mutex;
   std::condition_variable cv;
@@ -299,7 +300,12 @@ struct Replayer::Impl {
         cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return stop_requested; });
         return;
       }
-      if (Clock::now() >= deadline) return;
+      if (Clock::now() >= deadline) {
+        for (const auto& [id, w] : writers) {
+          if (w->matched() == 0) unmatched.push_back(w->topic());
+        }
+        return;
+      }
       std::unique_lock lock(mutex);
       if (stop_requested) return;
       cv.wait_for(lock, std::chrono::milliseconds(2));
@@ -487,6 +493,10 @@ std::vector<SkippedMessages> Replayer::undecodable() const {
 const std::vector<ChannelSummary>& Replayer::channels() const {
   return impl_->summaries;
 }
+const std::vector<std::string>& Replayer::unmatched_at_start() const {
+  return impl_->unmatched;
+}
+
 const std::vector<std::string>& Replayer::skipped() const {
   return impl_->skipped;
 }

@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <vector>
 
 #include "armstack/runtime/joint_mask.hpp"
 #include "armstack/runtime/topics.hpp"
@@ -128,7 +130,8 @@ HealthMonitor::HealthMonitor(const dds::Participant& participant, const std::str
 
 void HealthMonitor::update() {
   const auto now = std::chrono::steady_clock::now();
-  reader_.take_each([&](const armstack_ServiceHealth& h, const dds_sample_info_t&) {
+  reader_.take_each([&](const armstack_ServiceHealth& h, const dds_sample_info_t& info) {
+    heard_.insert(info.publication_handle);
     Entry& e = entries_[{h.service, h.instance}];
     e.service = h.service;
     e.instance = h.instance;
@@ -141,6 +144,18 @@ void HealthMonitor::update() {
     e.restarts = h.restarts;
     e.received = now;
   });
+}
+
+size_t HealthMonitor::unheard_writers() const {
+  std::vector<dds_instance_handle_t> handles(256);
+  const dds_return_t n =
+      dds_get_matched_publications(reader_.handle(), handles.data(), handles.size());
+  if (n <= 0) return 0;
+  size_t unheard = 0;
+  for (dds_return_t i = 0; i < std::min<dds_return_t>(n, 256); ++i) {
+    if (!heard_.contains(handles[static_cast<size_t>(i)])) ++unheard;
+  }
+  return unheard;
 }
 
 size_t HealthMonitor::ready_count(const std::string& service,

@@ -3,8 +3,13 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
+
+#include "armstack/model/robot_kinematics.hpp"
 
 namespace armstack::services {
 
@@ -84,6 +89,67 @@ void ControlLog::format_row(size_t slot) {
                  j.saturated ? 1 : 0, j.applied_nm);
   }
   std::fputc('\n', file_);
+}
+
+}  // namespace armstack::services
+
+namespace armstack::services {
+
+TrackingError tracking_error(const std::string& control_log, const config::RobotConfig& robot,
+                             std::optional<uint64_t> goal) {
+  std::ifstream in(control_log);
+  if (!in) throw std::runtime_error(control_log + ": cannot open the control log");
+  std::string line;
+  std::vector<std::string> header;
+  while (std::getline(in, line)) {
+    if (line.rfind('#', 0) == 0) continue;
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) header.push_back(c);
+    break;
+  }
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) {
+      throw std::runtime_error(control_log + ": no column " + name +
+                               " (a log of every joint is needed for the Cartesian error)");
+    }
+    return static_cast<size_t>(it - header.begin());
+  };
+  const auto kinematics = model::make_kinematics(robot);
+  const auto dof = static_cast<Eigen::Index>(robot.joint_count());
+  const size_t goal_column = column("goal_id");
+  std::vector<size_t> q_column, q_ref_column;
+  for (Eigen::Index j = 0; j < dof; ++j) {
+    q_column.push_back(column("q_" + std::to_string(j)));
+    q_ref_column.push_back(column("q_ref_" + std::to_string(j)));
+  }
+  const size_t needed = std::max(*std::max_element(q_column.begin(), q_column.end()),
+                                 *std::max_element(q_ref_column.begin(), q_ref_column.end()));
+  Eigen::VectorXd q(dof), q_ref(dof);
+  double sum = 0;
+  TrackingError out;
+  std::vector<double> v;
+  while (std::getline(in, line)) {
+    if (line.rfind('#', 0) == 0) continue;
+    v.clear();
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
+    if (v.size() <= std::max(needed, goal_column)) continue;  // a row cut short by a kill
+    const auto id = static_cast<uint64_t>(v[goal_column]);
+    if (goal ? id != *goal : id == 0) continue;
+    for (Eigen::Index j = 0; j < dof; ++j) {
+      q[j] = v[q_column[static_cast<size_t>(j)]];
+      q_ref[j] = v[q_ref_column[static_cast<size_t>(j)]];
+    }
+    const auto p = kinematics->forward(q), p_ref = kinematics->forward(q_ref);
+    if (!p || !p_ref) continue;
+    const double e = (*p - *p_ref).norm();
+    sum += e * e;
+    out.max_m = std::max(out.max_m, e);
+    ++out.rows;
+  }
+  out.rms_m = out.rows > 0 ? std::sqrt(sum / out.rows) : std::nan("");
+  return out;
 }
 
 }  // namespace armstack::services

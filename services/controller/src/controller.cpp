@@ -218,14 +218,16 @@ void Controller::check_goal(Clock::time_point now) {
 
 void Controller::on_trajectories() {
   const std::lock_guard lock(mutex_);
-  const auto now = Clock::now();
-  take_trajectories(now);
+  take_trajectories(Clock::now());
   // Only when the loop is tracking already; otherwise the next tick decides.
-  if (!holding_started_ || !pending_ || now < pending_->start) return;
+  if (!holding_started_ || !pending_) return;
   joint_states_.update();
-  if (braking_ || !joint_states_.fresh(state_timeout_, joints_)) return;
+  // The step's time and its commands' stamp, taken together (as a tick's).
+  const auto now = Clock::now();
+  const int64_t tick_ns = dds_time();
+  if (now < pending_->start || braking_ || !joint_states_.fresh(state_timeout_, joints_)) return;
   start_pending(now);
-  step(now, dds_time());
+  step(now, tick_ns);
   announce_start();  // after the first command: the status is not on the critical path
 }
 

@@ -130,6 +130,10 @@ class Replayer {
   [[nodiscard]] const std::vector<ChannelSummary>& channels() const;
   // Channels of the file that were not replayed and why (filtered, no schema, ...).
   [[nodiscard]] const std::vector<std::string>& skipped() const;
+  // Topics (as published) that still had no reader when the wait for
+  // readers ended and the replay began: their first messages, at least,
+  // reached nobody. Set once run() has started publishing.
+  [[nodiscard]] const std::vector<std::string>& unmatched_at_start() const;
 
   struct Impl;
 

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "armstack/dds/topic.hpp"
@@ -58,11 +59,15 @@ class HealthMonitor {
   [[nodiscard]] const std::map<std::pair<std::string, uint32_t>, Entry>& entries() const {
     return entries_;
   }
+  // Health writers (one per process) matched but not heard from yet: a
+  // process whose services this monitor cannot judge until its next sample.
+  [[nodiscard]] size_t unheard_writers() const;
   [[nodiscard]] dds::Reader<armstack_ServiceHealth>& reader() { return reader_; }
 
  private:
   dds::Reader<armstack_ServiceHealth> reader_;
   std::map<std::pair<std::string, uint32_t>, Entry> entries_;
+  std::set<dds_instance_handle_t> heard_;  // writers a sample came from
 };
 
 }  // namespace armstack::runtime

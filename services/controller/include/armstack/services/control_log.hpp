@@ -11,15 +11,20 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "armstack/config/robot.hpp"
+
 namespace armstack::services {
 
 struct ControlLogJoint {
-  double q_ref = 0, qd_ref = 0, qdd_ref = 0;  // reference, rad, rad/s, rad/s^2
-  double q = 0, qd = 0;                       // measured
+  // The reference at the instant the measurement describes (so q_ref - q is
+  // the tracking error, however late the state came), rad, rad/s, rad/s^2.
+  double q_ref = 0, qd_ref = 0, qdd_ref = 0;
+  double q = 0, qd = 0;  // measured
   double command_nm = 0, feedforward_nm = 0, feedback_nm = 0;
   bool saturated = false;
   double applied_nm = 0;  // motor torque the driver reports
@@ -56,5 +61,18 @@ class ControlLog {
   std::atomic<bool> stopping_{false};
   std::thread thread_;
 };
+
+// Cartesian tracking error of a run: forward kinematics of the measured
+// joints against that of the reference, over every row of one controller's
+// log (it must log every joint) for goal `goal`, or for every goal (rows
+// with goal id 0, holding, are left out) when empty. Throws
+// std::runtime_error naming the file when it cannot be read.
+struct TrackingError {
+  double rms_m = 0;
+  double max_m = 0;
+  int rows = 0;
+};
+TrackingError tracking_error(const std::string& control_log, const config::RobotConfig& robot,
+                             std::optional<uint64_t> goal = std::nullopt);
 
 }  // namespace armstack::services
