@@ -78,9 +78,12 @@ class Motion : public ::testing::Test {
     participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain_.id(), {}});
     states_ = std::make_unique<services::JointStateCache>(*participant_, robot_.name(), 3);
     recorder_ = std::make_unique<CommandRecorder>(*participant_, robot_.name());
+    // Every status of the test's goals, not just the newest 64 (one keyless instance).
+    dds::QosProfile every_status = dds::profile("status");
+    every_status.history_depth = 10000;
     statuses_ = std::make_unique<dds::Reader<armstack_GoalStatus>>(
         *participant_, runtime::topics::name(robot_.name(), runtime::topics::kGoalStatus),
-        dds::profile("status"));
+        every_status);
     runtime::HealthMonitor health(*participant_, robot_.name());
     const auto deadline = std::chrono::steady_clock::now() + 20s;
     while (!health.ready("planner") || !health.ready("gripper")) {

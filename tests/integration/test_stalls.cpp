@@ -59,14 +59,17 @@ std::string case_name(const ::testing::TestParamInfo<StallCase>& info) {
   return name;
 }
 
-// The bound for stalls of up to `max_stall_ms` (see the top of this file):
-// the unstalled pick-and-place's own largest error (0.28 mm, its fastest PTP
-// moves) with room, plus 10 um per millisecond of the longest stall.
-double largest_error_bound_m(int max_stall_ms) {
-  return 0.3e-3 + 0.01e-3 * max_stall_ms;
+// The bounds for stalls of up to `max_stall_ms` (see the top of this file):
+// each scenario's own error without stalls (measured on the 2-core VM: LIN
+// 0.03 mm largest, 0.02 mm RMS; pick-and-place, whose PTP moves run at the
+// joints' limits, 0.28 / 0.10 mm; five-bar 0.01 / 0.0002 mm) with a 2-3x
+// margin, plus 10 um (largest) and 5 um (RMS) per millisecond of the longest
+// stall. Swinging, or a catch-up after lost time, is millimetres.
+double largest_error_bound_m(Scenario s, int max_stall_ms) {
+  return (s == Scenario::pick_and_place ? 0.8e-3 : 0.3e-3) + 0.01e-3 * max_stall_ms;
 }
-double rms_error_bound_m(int max_stall_ms) {
-  return 0.1e-3 + 0.005e-3 * max_stall_ms;
+double rms_error_bound_m(Scenario s, int max_stall_ms) {
+  return (s == Scenario::pick_and_place ? 0.25e-3 : 0.1e-3) + 0.005e-3 * max_stall_ms;
 }
 
 // "N injected stalls (X ms in all)" from a service's final loop statistics.
@@ -135,8 +138,9 @@ TEST_P(Stalls, TrackingStaysWithinItsBoundAndEveryGoalSucceeds) {
   RecordProperty("rms_tracking_error_mm", std::to_string(e.rms_m * 1e3));
   RecordProperty("max_tracking_error_mm", std::to_string(e.max_m * 1e3));
   const int longest = c.stalled == Stalled::none ? 0 : c.max_ms;
-  EXPECT_LT(e.rms_m, rms_error_bound_m(longest)) << "stalls up to " << longest << " ms";
-  EXPECT_LT(e.max_m, largest_error_bound_m(longest)) << "stalls up to " << longest << " ms";
+  EXPECT_LT(e.rms_m, rms_error_bound_m(c.scenario, longest)) << "stalls up to " << longest << " ms";
+  EXPECT_LT(e.max_m, largest_error_bound_m(c.scenario, longest))
+      << "stalls up to " << longest << " ms";
 }
 
 INSTANTIATE_TEST_SUITE_P(Injected, Stalls,

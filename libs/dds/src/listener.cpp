@@ -8,10 +8,17 @@
 namespace armstack::dds {
 
 DataAvailableListener::DataAvailableListener(dds_entity_t reader, Callback callback,
-                                             ErrorHandler on_error)
-    : reader_(reader), callback_(std::move(callback)), on_error_(std::move(on_error)) {
+                                             ErrorHandler on_error,
+                                             LivelinessCallback on_liveliness)
+    : reader_(reader),
+      callback_(std::move(callback)),
+      on_error_(std::move(on_error)),
+      on_liveliness_(std::move(on_liveliness)) {
   dds_listener_t* listener = dds_create_listener(this);
   dds_lset_data_available(listener, &DataAvailableListener::on_data_available);
+  if (on_liveliness_) {
+    dds_lset_liveliness_changed(listener, &DataAvailableListener::on_liveliness_changed);
+  }
   const dds_return_t rc = dds_set_listener(reader_, listener);
   dds_delete_listener(listener);  // the reader keeps its own copy
   check(rc, "set data-available listener");
@@ -26,9 +33,21 @@ void DataAvailableListener::on_data_available(dds_entity_t /*reader*/, void* sel
   static_cast<DataAvailableListener*>(self)->invoke();
 }
 
+void DataAvailableListener::on_liveliness_changed(dds_entity_t /*reader*/,
+                                                  dds_liveliness_changed_status_t status,
+                                                  void* self) {
+  auto* me = static_cast<DataAvailableListener*>(self);
+  me->guarded([&] { me->on_liveliness_(status); });
+}
+
 void DataAvailableListener::invoke() noexcept {
+  guarded([this] { callback_(); });
+}
+
+template <class Fn>
+void DataAvailableListener::guarded(Fn&& fn) noexcept {
   try {
-    callback_();
+    fn();
   } catch (const std::exception& e) {
     if (on_error_) {
       try {
@@ -37,9 +56,9 @@ void DataAvailableListener::invoke() noexcept {
       } catch (...) {
       }
     }
-    std::fprintf(stderr, "data-available listener: %s\n", e.what());
+    std::fprintf(stderr, "reader listener: %s\n", e.what());
   } catch (...) {
-    std::fprintf(stderr, "data-available listener: unknown exception\n");
+    std::fprintf(stderr, "reader listener: unknown exception\n");
   }
 }
 

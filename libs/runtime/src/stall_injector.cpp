@@ -1,5 +1,6 @@
 #include "armstack/runtime/stall_injector.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -81,7 +82,13 @@ std::vector<StallRule> parse_stall_rules(std::string_view text) {
   std::vector<StallRule> rules;
   while (!text.empty()) {
     const auto comma = text.find(',');
-    const std::string_view rule = text.substr(0, comma);
+    std::string_view rule = text.substr(0, comma);
+    while (!rule.empty() && std::isspace(static_cast<unsigned char>(rule.front()))) {
+      rule.remove_prefix(1);
+    }
+    while (!rule.empty() && std::isspace(static_cast<unsigned char>(rule.back()))) {
+      rule.remove_suffix(1);
+    }
     if (!rule.empty()) rules.push_back(parse_rule(rule));
     if (comma == std::string_view::npos) break;
     text.remove_prefix(comma + 1);
@@ -94,7 +101,9 @@ StallInjector::StallInjector(const StallRule& rule) : rule_(rule), random_(rule.
 std::optional<StallInjector> StallInjector::from_environment(std::string_view loop_name) {
   const char* value = std::getenv(kStallEnvironmentVariable);
   if (value == nullptr || *value == '\0') return std::nullopt;
-  for (const StallRule& rule : parse_stall_rules(value)) {
+  const std::vector<StallRule> rules = parse_stall_rules(value);  // a bad value fails every loop
+  if (loop_name.empty()) return std::nullopt;  // an unnamed loop is never stalled
+  for (const StallRule& rule : rules) {
     if (rule.loop == "*" || rule.loop == loop_name) return StallInjector(rule);
   }
   return std::nullopt;

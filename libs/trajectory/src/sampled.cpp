@@ -46,9 +46,14 @@ void SampledTrajectory::evaluate(double t, JointSample& out) const {
     out.acceleration = Eigen::VectorXd::Zero(positions_.cols());
     return;
   }
-  // Find interval [i, i+1] containing t, starting from the last one used.
+  // Find interval [i, i+1] containing t: from the last one used when t is
+  // in it or the next, else by bisection (a controller evaluates at two
+  // nearby times per tick, and a late tick may jump several intervals).
   size_t i = std::min(hint_, times_.size() - 2);
-  if (t < times_[i]) i = 0;
+  if (t < times_[i] || t > times_[std::min(i + 2, times_.size() - 1)]) {
+    const auto above = std::upper_bound(times_.begin(), times_.end(), t);
+    i = std::clamp<size_t>(static_cast<size_t>(above - times_.begin()), 1, times_.size() - 1) - 1;
+  }
   while (t > times_[i + 1]) ++i;
   hint_ = i;
   const auto r0 = static_cast<Eigen::Index>(i);

@@ -7,15 +7,24 @@
 
 namespace armstack::services {
 
+namespace {
+dds::QosProfile state_reader_profile() {
+  dds::QosProfile p = dds::profile("state");
+  p.history_depth = 8;  // per joint: every state of a few ticks between updates
+  return p;
+}
+}  // namespace
+
 JointStateCache::JointStateCache(const dds::Participant& participant, const std::string& robot,
                                  size_t joint_count)
     : reader_(participant, runtime::topics::name(robot, runtime::topics::kJointState),
-              dds::profile("state")),
+              state_reader_profile()),
       positions_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
       velocities_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
       torques_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
       received_(joint_count),
-      state_ns_(joint_count, 0) {}
+      state_ns_(joint_count, 0),
+      braked_ns_(joint_count, 0) {}
 
 size_t JointStateCache::update() {
   const auto now = std::chrono::steady_clock::now();
@@ -27,6 +36,7 @@ size_t JointStateCache::update() {
     torques_[s.joint] = std::isfinite(s.motor_torque_nm) ? s.motor_torque_nm : 0.0;
     received_[s.joint] = now;
     state_ns_[s.joint] = s.stamp.source_time_ns;
+    if (s.braked) braked_ns_[s.joint] = std::max(braked_ns_[s.joint], s.stamp.source_time_ns);
   });
 }
 
@@ -35,6 +45,13 @@ std::chrono::nanoseconds JointStateCache::age(uint32_t j) const {
     return std::chrono::nanoseconds::max();
   }
   return std::chrono::steady_clock::now() - received_[j];
+}
+
+bool JointStateCache::take_braked_since(uint32_t j, int64_t since_ns) {
+  if (j >= braked_ns_.size() || braked_ns_[j] == 0) return false;
+  const bool seen = braked_ns_[j] >= since_ns;
+  braked_ns_[j] = 0;
+  return seen;
 }
 
 std::chrono::nanoseconds JointStateCache::state_age(uint32_t j, int64_t now_ns,

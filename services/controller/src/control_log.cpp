@@ -129,13 +129,29 @@ TrackingError tracking_error(const std::string& control_log, const config::Robot
   double sum = 0;
   TrackingError out;
   std::vector<double> v;
+  int line_no = 0;
   while (std::getline(in, line)) {
     if (line.rfind('#', 0) == 0) continue;
+    ++line_no;
     v.clear();
     std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
-    if (v.size() <= std::max(needed, goal_column)) continue;  // a row cut short by a kill
-    const auto id = static_cast<uint64_t>(v[goal_column]);
+    bool numbers = true;
+    uint64_t id = 0;
+    for (std::string c; std::getline(s, c, ',');) {
+      char* end = nullptr;
+      if (v.size() == goal_column) {
+        id = std::strtoull(c.c_str(), &end, 10);
+        v.push_back(0.0);  // the id is kept exact in `id`
+      } else {
+        v.push_back(std::strtod(c.c_str(), &end));
+      }
+      numbers = numbers && end != c.c_str() && *end == '\0';
+    }
+    if (v.size() <= std::max(needed, goal_column)) continue;  // the last row, cut by a kill
+    if (!numbers) {
+      throw std::runtime_error(control_log + ": data row " + std::to_string(line_no) +
+                               ": a field is not a number; is this an armstack control log?");
+    }
     if (goal ? id != *goal : id == 0) continue;
     for (Eigen::Index j = 0; j < dof; ++j) {
       q[j] = v[q_column[static_cast<size_t>(j)]];

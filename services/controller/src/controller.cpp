@@ -40,8 +40,7 @@ Controller::Controller(const runtime::ServiceContext& context)
           std::chrono::duration_cast<std::chrono::nanoseconds>(
               std::chrono::duration<double>(robot_.proto.watchdogs().command_timeout_s())))),
       load_model_(ArmLoad::from_config(robot_, robot_.proto.load().controller_model_scale())),
-      started_(Clock::now()),
-      started_wall_ns_(dds_time()) {
+      started_(Clock::now()) {
   if (!context.control_log.empty()) {
     control_log_ = std::make_unique<ControlLog>(context.control_log, robot_.path.string(), joints_,
                                                 robot_.proto.control_rate_hz());
@@ -56,6 +55,7 @@ Controller::Controller(const runtime::ServiceContext& context)
   for (uint32_t j : joints_) {
     const auto& joint = robot_.proto.joints(static_cast<int>(j));
     loops_.emplace_back(config::pid_gains(joint), config::feedforward_model(joint));
+    measured_.emplace_back();
     log_->info("joint {} ({}): kp {} ki {} kd {}, torque limit {} N m, gear ratio {}", j,
                joint.name(), joint.gains().kp(), joint.gains().ki(), joint.gains().kd(),
                joint.drive().torque_limit_nm(), joint.drive().gear_ratio());
@@ -162,6 +162,29 @@ void Controller::take_trajectories(Clock::time_point now) {
 
 bool Controller::start_pending(Clock::time_point now) {
   if (!pending_ || now < pending_->start) return false;
+  // A trajectory continues the reference the arm follows (a preemption is
+  // spliced onto it, a new goal starts from the arm's state). One that starts
+  // elsewhere was planned from a state the arm has left (the control loop
+  // lost the arm meanwhile): starting it would jerk the arm there.
+  if (goal_) {
+    goal_->trajectory.evaluate(seconds(now - goal_->start), state_reference_);
+  } else {
+    state_reference_.position = hold_;
+  }
+  pending_->trajectory.evaluate(seconds(now - pending_->start), reference_);
+  for (uint32_t j : joints_) {
+    const double gap = std::abs(reference_.position[j] - state_reference_.position[j]);
+    if (gap > kStartTolerance_rad) {
+      status_.publish(pending_->id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
+                      fmt::format("not started: it begins {:.3f} rad from the arm's reference on "
+                                  "joint {} (planned from a state the arm has left); send it again",
+                                  gap, j));
+      log_->warn("goal {}: trajectory begins {:.3f} rad from the reference on joint {}: dropped",
+                 pending_->id, gap, j);
+      pending_.reset();
+      return false;
+    }
+  }
   if (goal_) {
     finish(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
            fmt::format("replaced by goal {}", pending_->id));
@@ -226,7 +249,8 @@ void Controller::on_trajectories() {
   const auto now = Clock::now();
   const int64_t tick_ns = dds_time();
   if (now < pending_->start || braking_ || !joint_states_.fresh(state_timeout_, joints_)) return;
-  start_pending(now);
+  if (check_lost(now)) return;  // the next tick holds where the arm is
+  if (!start_pending(now)) return;
   step(now, tick_ns);
   announce_start();  // after the first command: the status is not on the critical path
 }
@@ -238,7 +262,6 @@ void Controller::step(Clock::time_point now, int64_t tick_ns) {
       last_step_ ? std::clamp(seconds(now - *last_step_), 1e-6, seconds(frozen_limit_)) : period_s_;
   last_step_ = now;
   const auto dof = static_cast<Eigen::Index>(robot_.joint_count());
-  // The command's reference, at `now`: what the feed-forward drives toward.
   const auto reference_at = [&](Clock::time_point t, trajectory::JointSample& out) {
     if (goal_) {
       goal_->trajectory.evaluate(seconds(t - goal_->start), out);
@@ -248,7 +271,11 @@ void Controller::step(Clock::time_point now, int64_t tick_ns) {
       out.acceleration = Eigen::VectorXd::Zero(dof);
     }
   };
-  reference_at(now, reference_);
+  // The command acts from the driver's next tick for one period: on average
+  // a period from now, where the feed-forward is evaluated.
+  reference_at(
+      now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s_)),
+      reference_);
   if (load_model_) {
     load_model_->torques(reference_.position, reference_.velocity, reference_.acceleration,
                          load_torques_);
@@ -268,10 +295,15 @@ void Controller::step(Clock::time_point now, int64_t tick_ns) {
     const control::JointReference error_ref{state_reference_.position[j],
                                             state_reference_.velocity[j],
                                             state_reference_.acceleration[j]};
-    const double state_time_s =
-        static_cast<double>(joint_states_.state_time_ns(j) - started_wall_ns_) * 1e-9;
+    // The state's instant on this host's steady clock, fixed when the state
+    // arrives: the derivative sees each state once, at one instant, whatever
+    // the wall clock does.
+    if (joint_states_.state_time_ns(j) != measured_[k].stamp_ns) {
+      measured_[k].stamp_ns = joint_states_.state_time_ns(j);
+      measured_[k].time_s = seconds((now - age).time_since_epoch());
+    }
     const control::ControlOutput out =
-        loops_[k].update(ref, error_ref, joint_states_.positions()[j], state_time_s, dt,
+        loops_[k].update(ref, error_ref, joint_states_.positions()[j], measured_[k].time_s, dt,
                          load_model_ ? load_torques_[j] : 0.0);
     if (control_log_) {
       log_row_[k] = {error_ref.position,
@@ -309,13 +341,18 @@ void Controller::brake(int64_t tick_ns) {
   }
 }
 
+void Controller::on_liveliness(const dds_liveliness_changed_status_t& status) {
+  const std::lock_guard lock(mutex_);
+  if (status.alive_count_change < 0) lost_sources_.insert(status.last_publication_handle);
+  if (status.alive_count_change > 0) lost_sources_.erase(status.last_publication_handle);
+}
+
 void Controller::check_trajectory_source() {
-  dds_liveliness_changed_status_t status{};
-  if (dds_get_liveliness_changed_status(trajectories_.handle(), &status) != DDS_RETCODE_OK) return;
-  if (status.not_alive_count_change == 0 && status.alive_count_change >= 0) return;
-  // A writer was lost. dds reports the last one only; if it is the active
-  // goal's source, nobody can stop or replace the goal any more: hold.
-  if (!goal_ || status.last_publication_handle != goal_->source) return;
+  // If the active goal's source is not alive now, nobody can stop or
+  // replace the goal any more: hold. (One that lost its liveliness for a
+  // moment, as when this process was stopped past the lease, is alive
+  // again and in no way gone.)
+  if (!goal_ || !lost_sources_.contains(goal_->source)) return;
   goal_->trajectory.evaluate(seconds(Clock::now() - goal_->start), reference_);
   for (uint32_t j : joints_) hold_[j] = reference_.position[j];
   const uint64_t id = goal_->id;
@@ -323,6 +360,35 @@ void Controller::check_trajectory_source() {
   status_.publish(id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
                   "the trajectory's source (planner or ik) is gone: holding position");
   log_->warn("goal {}: trajectory source lost, holding position", id);
+}
+
+bool Controller::check_lost(Clock::time_point now) {
+  if (!holding_started_) return false;
+  if (last_step_ && now - *last_step_ > frozen_limit_) {
+    // Control itself was frozen past the watchdogs: the drivers have braked
+    // meanwhile and the reference ran on. Start again from the arm.
+    const auto frozen_ms = std::chrono::duration<double, std::milli>(now - *last_step_).count();
+    log_->warn("control loop frozen for {:.0f} ms (watchdog {} ms): holding where the arm is",
+               frozen_ms, frozen_limit_.count() / 1'000'000);
+    lose_control(armstack_REASON_TIMEOUT,
+                 fmt::format("control loop frozen for {:.0f} ms", frozen_ms));
+    return true;
+  }
+  if (!goal_) return false;
+  for (uint32_t j : joints_) {
+    // A driver braked mid-move: no command reached it within its timeout
+    // (it or this loop was descheduled that long). The arm stopped while the
+    // reference ran on; resuming would jerk it there.
+    if (joint_states_.take_braked_since(j, goal_->start_wall_ns)) {
+      log_->warn("joint {} was braked by its driver mid-move: holding where the arm is", j);
+      lose_control(armstack_REASON_TIMEOUT,
+                   fmt::format("joint {} braked by its driver mid-move (no command reached it "
+                               "within its timeout)",
+                               j));
+      return true;
+    }
+  }
+  return false;
 }
 
 void Controller::lose_control(armstack_ReasonCode reason, const std::string& why) {
@@ -343,7 +409,8 @@ void Controller::run(const runtime::StopSource& stop) {
   }
   const dds::DataAvailableListener intake(
       trajectories_.handle(), [this] { on_trajectories(); },
-      [this](const std::string& e) { log_->error("trajectory intake: {}", e); });
+      [this](const std::string& e) { log_->error("trajectory intake: {}", e); },
+      [this](const dds_liveliness_changed_status_t& s) { on_liveliness(s); });
   runtime::prepare_loop_thread(realtime_, *log_);
   uint64_t ticks = 0;
   while (!stop.stop_requested()) {
@@ -357,15 +424,7 @@ void Controller::run(const runtime::StopSource& stop) {
       update_health();
       health_.set_loop(loop.statistics());
     }
-    if (holding_started_ && last_step_ && now - *last_step_ > frozen_limit_) {
-      // This loop itself was frozen past the watchdogs: the drivers have
-      // braked meanwhile and the reference ran on. Start again from the arm.
-      const auto frozen_ms = std::chrono::duration<double, std::milli>(now - *last_step_).count();
-      log_->warn("control loop frozen for {:.0f} ms (watchdog {} ms): holding where the arm is",
-                 frozen_ms, frozen_limit_.count() / 1'000'000);
-      lose_control(armstack_REASON_TIMEOUT,
-                   fmt::format("control loop frozen for {:.0f} ms", frozen_ms));
-    }
+    check_lost(now);
     const bool fresh = joint_states_.fresh(state_timeout_, joints_);
     if (!fresh && holding_started_) {
       // The watchdog: without feedback nothing can be controlled; brake now

@@ -32,7 +32,7 @@ Gripper::Gripper(const runtime::ServiceContext& context)
 }
 
 void Gripper::run(const runtime::StopSource& stop) {
-  runtime::FixedRateLoop loop(100.0);
+  runtime::FixedRateLoop loop(100.0, std::string(name()));
   const double dt = loop.period_s();
   double width = max_width_;  // starts open
   double target = max_width_;

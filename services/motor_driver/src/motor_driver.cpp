@@ -28,7 +28,8 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
   const bool has_load = !std::holds_alternative<plant::NoLoad>(load);
   const bool all_joints = context.joints.size() == robot_.joint_count();
   const auto n = static_cast<Eigen::Index>(robot_.joint_count());
-  command_ = q_ = qd_ = held_ = qdd_others_ = previous_velocities_ = Eigen::VectorXd::Zero(n);
+  command_ = q_ = qd_ = held_ = qdd_others_ = previous_velocities_ = others_q_ =
+      Eigen::VectorXd::Zero(n);
   previous_state_ns_.assign(robot_.joint_count(), 0);
   std::vector<plant::DriveParams> drives;
   for (uint32_t j = 0; j < robot_.joint_count(); ++j) {
@@ -63,7 +64,7 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
                           : "arm load from the other joints' published states");
 }
 
-void MotorDriver::take_commands(Clock::time_point now) {
+void MotorDriver::take_commands(Clock::time_point now, int64_t now_ns) {
   commands_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {
     if (c.joint >= slot_of_joint_.size() || slot_of_joint_[c.joint] < 0) return;
     if (!std::isfinite(c.torque_nm)) {
@@ -72,7 +73,23 @@ void MotorDriver::take_commands(Clock::time_point now) {
     }
     Joint& joint = joints_[static_cast<size_t>(slot_of_joint_[c.joint])];
     joint.torque_command = c.brake ? 0.0 : c.torque_nm;
-    joint.command_received = c.brake ? Clock::time_point{} : now;
+    // The watchdog counts from when the command was sent (its stamp): one
+    // that waited while this driver was descheduled is as old as it is. A
+    // stamp beyond [0, 1 s] of this host's clock means unsynchronised
+    // clocks: then from now, said once.
+    const int64_t age_ns = now_ns - c.stamp.source_time_ns;
+    Clock::duration age{};
+    if (age_ns >= -1'000'000 && age_ns <= 1'000'000'000) {
+      age = std::chrono::duration_cast<Clock::duration>(
+          std::chrono::nanoseconds(std::max<int64_t>(age_ns, 0)));
+    } else if (!clock_warning_logged_) {
+      log_->warn(
+          "joint {}: a command stamped {:.3f} s from this host's clock: are the hosts' "
+          "clocks synchronised? Timing commands from their arrival instead",
+          c.joint, static_cast<double>(age_ns) * 1e-9);
+      clock_warning_logged_ = true;
+    }
+    joint.command_received = c.brake ? Clock::time_point{} : now - age;
   });
 }
 
@@ -91,7 +108,7 @@ bool MotorDriver::update_brakes(Clock::time_point t) {
   return all_braked;
 }
 
-void MotorDriver::advance_to(Clock::time_point now) {
+void MotorDriver::advance_to(Clock::time_point now, int64_t now_ns) {
   if (others_) estimate_others();
   while (sim_time_ < now) {
     if (update_brakes(sim_time_)) {
@@ -116,7 +133,11 @@ void MotorDriver::advance_to(Clock::time_point now) {
     if (plant_) {
       step_coupled(dt);
     } else {
-      step_separately(dt);
+      // The sub-step's middle on the wall clock, where the others' states
+      // are carried to.
+      step_separately(dt, now_ns - std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       now - (sim_time_ + h / 2))
+                                       .count());
     }
     sim_time_ = substeps == 1 ? now : end;
   }
@@ -150,7 +171,7 @@ void MotorDriver::step_coupled(double dt) {
 
 void MotorDriver::estimate_others() {
   others_->update();
-  q_ = others_->positions();
+  others_q_ = others_->positions();
   qd_ = others_->velocities();
   // Each other joint's acceleration from its last two states, on their own
   // times; held until a newer state comes.
@@ -166,7 +187,21 @@ void MotorDriver::estimate_others() {
   }
 }
 
-void MotorDriver::step_separately(double dt) {
+void MotorDriver::step_separately(double dt, int64_t at_ns) {
+  if (others_) {
+    // The others where they are at `at_ns`: carried from their states'
+    // instants at their velocities (a catch-up integrates the past), by at
+    // most the command timeout.
+    const double limit_s = std::chrono::duration<double>(command_timeout_).count();
+    for (uint32_t j = 0; j < robot_.joint_count(); ++j) {
+      const auto i = static_cast<Eigen::Index>(j);
+      const int64_t stamp = others_->state_time_ns(j);
+      const double shift =
+          stamp == 0 ? 0.0
+                     : std::clamp(static_cast<double>(at_ns - stamp) * 1e-9, -limit_s, limit_s);
+      q_[i] = others_q_[i] + qd_[i] * shift;
+    }
+  }
   for (Joint& joint : joints_) {
     if (joint.braked) {
       joint.drive.reset(joint.drive.state().joint_position, 0.0);
@@ -218,9 +253,9 @@ void MotorDriver::run(const runtime::StopSource& stop) {
     loop.wait_next();
     const auto now = Clock::now();
     const int64_t now_ns = dds_time();
-    advance_to(now);  // under the commands held since the last tick
+    advance_to(now, now_ns);  // under the commands held since the last tick
     publish_states(now_ns);
-    take_commands(now);  // these act from now on
+    take_commands(now, now_ns);  // these act from now on
     update_brakes(now);
     if (++ticks % 100 == 0) health_.set_loop(loop.statistics());
   }

@@ -421,6 +421,7 @@ StallRun run_with_stalls(double stall_s, bool driver_stalls, bool controller_sta
 TEST(JointControllerTimed, RidesOutStallsOfTheDriverTheControllerOrBoth) {
   for (const double stall_ms : {0.0, 5.0, 20.0, 50.0, 90.0}) {
     for (const auto& [driver, controller] : {std::pair{true, false}, {false, true}, {true, true}}) {
+      if (stall_ms == 0.0 && !(driver && controller)) continue;  // one unstalled run
       const StallRun r = run_with_stalls(stall_ms * 1e-3, driver, controller);
       std::printf("stalls of %2.0f ms every 0.3 s in the %s: largest error %.2e rad, final %.1e\n",
                   stall_ms,

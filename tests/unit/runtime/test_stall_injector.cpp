@@ -105,8 +105,10 @@ TEST(StallInjector, FromTheEnvironmentByLoopName) {
     EXPECT_NE(injector->describe().find("10-10 ms stalls at 2 per second"), std::string::npos);
   }
   {
-    const StallEnvironment env("*:1ms@1hz");
-    EXPECT_TRUE(StallInjector::from_environment("anything"));
+    const StallEnvironment env(" controller:5ms@3hz , *:1ms@1hz ");
+    EXPECT_DOUBLE_EQ(StallInjector::from_environment("controller")->rule().min_ms, 5);
+    EXPECT_DOUBLE_EQ(StallInjector::from_environment("anything")->rule().min_ms, 1);
+    EXPECT_FALSE(StallInjector::from_environment("")) << "an unnamed loop is never stalled";
   }
   {
     const StallEnvironment env("controller:5ms");

@@ -5,6 +5,8 @@
 // which costs about 100 µs on a loaded machine against a listener's ~5 µs
 // (see DESIGN.md), so latency-critical intake (goals, trajectories) uses this.
 // Keep callbacks short: they hold up every other delivery on that thread.
+// Optionally it also reports each change of a matched writer's liveliness
+// (Cyclone gives one reader one listener, so both live here).
 #include <dds/dds.h>
 
 #include <functional>
@@ -16,11 +18,15 @@ class DataAvailableListener {
  public:
   using Callback = std::function<void()>;
   using ErrorHandler = std::function<void(const std::string&)>;
+  // One writer's change (status.last_publication_handle): alive_count_change
+  // < 0 lost or gone, > 0 alive (again, or newly matched).
+  using LivelinessCallback = std::function<void(const dds_liveliness_changed_status_t&)>;
 
   // Installs the listener, then runs `callback` once for data that arrived
-  // before it was installed. Exceptions from `callback` go to `on_error`
+  // before it was installed. Exceptions from the callbacks go to `on_error`
   // (default: standard error); they never reach Cyclone's thread.
-  DataAvailableListener(dds_entity_t reader, Callback callback, ErrorHandler on_error = {});
+  DataAvailableListener(dds_entity_t reader, Callback callback, ErrorHandler on_error = {},
+                        LivelinessCallback on_liveliness = {});
   DataAvailableListener(const DataAvailableListener&) = delete;
   DataAvailableListener& operator=(const DataAvailableListener&) = delete;
   // Removes the listener; Cyclone waits for a callback in progress to return.
@@ -28,11 +34,16 @@ class DataAvailableListener {
 
  private:
   static void on_data_available(dds_entity_t reader, void* self);
+  static void on_liveliness_changed(dds_entity_t reader, dds_liveliness_changed_status_t status,
+                                    void* self);
+  template <class Fn>
+  void guarded(Fn&& fn) noexcept;
   void invoke() noexcept;
 
   dds_entity_t reader_;
   Callback callback_;
   ErrorHandler on_error_;
+  LivelinessCallback on_liveliness_;
 };
 
 }  // namespace armstack::dds

@@ -9,8 +9,9 @@
 //   <loop>:<min>[-<max>]ms@<rate>hz[/seed=<n>]
 //   e.g. "controller:5-20ms@3hz", "motor_driver:10ms@2hz/seed=7"
 //
-// <loop> is the loop's name (the service's: "controller", "motor_driver", or
-// "*" for every loop). Stalls start at random (a Poisson process of <rate>
+// <loop> is the loop's name (the service's: "controller", "motor_driver",
+// "gripper", or "*" for every named loop; an unnamed loop, such as a
+// benchmark's bare peer, is never stalled). Stalls start at random (a Poisson process of <rate>
 // per second) and last a uniform random time in [min, max] ms, drawn from a
 // generator seeded with <seed> (default 1): the same rule gives the same
 // stalls. A stall holds the thread in a sleep right after the loop's wake-up,

@@ -1,5 +1,7 @@
 #pragma once
-// The latest state of every joint, from <robot>/joint_state.
+// The latest state of every joint, from <robot>/joint_state. The reader keeps
+// a few samples per joint, so a state between two updates (a driver's brake
+// reported for one tick) is still seen.
 #include <Eigen/Core>
 #include <chrono>
 #include <vector>
@@ -31,6 +33,9 @@ class JointStateCache {
   // cannot make a state younger than that) nor more than `at_most`.
   [[nodiscard]] std::chrono::nanoseconds state_age(uint32_t j, int64_t now_ns,
                                                    std::chrono::nanoseconds at_most) const;
+  // True once per joint brake reported since the last call: a state with
+  // `braked` set whose instant is at or after `since_ns` (wall clock).
+  [[nodiscard]] bool take_braked_since(uint32_t j, int64_t since_ns);
   [[nodiscard]] dds::Reader<armstack_JointState>& reader() { return reader_; }
 
  private:
@@ -38,6 +43,7 @@ class JointStateCache {
   Eigen::VectorXd positions_, velocities_, torques_;
   std::vector<std::chrono::steady_clock::time_point> received_;
   std::vector<int64_t> state_ns_;
+  std::vector<int64_t> braked_ns_;  // newest braked state's instant, 0: none since taken
 };
 
 }  // namespace armstack::services

@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 
 #include "armstack/control/joint_controller.hpp"
 #include "armstack/runtime/health.hpp"
@@ -45,9 +46,10 @@ class Controller final : public runtime::Service {
   bool start_pending(std::chrono::steady_clock::time_point now);
   void announce_start();  // EXECUTING status of the goal just started
   // One control step at `now`; commands carry its wall time `tick_ns`. The
-  // PID integrates over the time since the previous step (at most the state
-  // timeout) and compares each joint's state with the reference at the
-  // instant that state describes; the feed-forward is the reference at `now`.
+  // PID integrates over the time since the previous step (at most
+  // frozen_limit_) and compares each joint's state with the reference at the
+  // instant that state describes; the feed-forward is the reference a period
+  // after `now`, when the command acts on average.
   void step(std::chrono::steady_clock::time_point now, int64_t tick_ns);
   void check_goal(std::chrono::steady_clock::time_point now);
   void finish(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
@@ -59,7 +61,13 @@ class Controller final : public runtime::Service {
   // Aborts the goal and any pending one with `why`; the next tick with fresh
   // states holds the arm where it is (bumpless), as at start.
   void lose_control(armstack_ReasonCode reason, const std::string& why);
+  // Control was lost if this controller did not step for longer than
+  // frozen_limit_, or a driver braked one of its joints during the goal:
+  // then lose_control() and true.
+  bool check_lost(std::chrono::steady_clock::time_point now);
   void check_trajectory_source();
+  // A trajectory writer's liveliness changed (on Cyclone's thread).
+  void on_liveliness(const dds_liveliness_changed_status_t& status);
 
   // The loop thread and the trajectory listener share everything below.
   // Priority inheritance: the listener holding it runs at the loop's
@@ -76,7 +84,8 @@ class Controller final : public runtime::Service {
   bool holding_started_ = false;
   Eigen::VectorXd hold_;  // joint positions held without a goal
   std::optional<ActiveGoal> goal_;
-  std::optional<ActiveGoal> pending_;        // received, waiting for its start time
+  std::optional<ActiveGoal> pending_;             // received, waiting for its start time
+  std::set<dds_instance_handle_t> lost_sources_;  // trajectory writers not alive now
   uint64_t newest_plan_ = 0;                 // plans with a lower plan_seq arrived late: dropped
   trajectory::JointSample reference_;        // at the command's instant
   trajectory::JointSample state_reference_;  // at a joint state's instant
@@ -92,7 +101,15 @@ class Controller final : public runtime::Service {
   std::unique_ptr<ControlLog> control_log_;
   std::vector<ControlLogJoint> log_row_;
   std::chrono::steady_clock::time_point started_;
-  int64_t started_wall_ns_ = 0;  // origin of the measurement times given to loops_
+  // Per entry of joints_: the last state's stamp and its instant on the
+  // steady clock, as given to loops_.
+  struct Measured {
+    int64_t stamp_ns = 0;
+    double time_s = 0;
+  };
+  std::vector<Measured> measured_;
+  // A new trajectory must begin within this of the reference it takes over.
+  static constexpr double kStartTolerance_rad = 0.02;
   std::optional<std::chrono::steady_clock::time_point> last_step_;
 };
 

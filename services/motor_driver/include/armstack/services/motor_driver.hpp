@@ -4,24 +4,27 @@
 // brake holds the joint.
 //
 // Faithful to time: a real arm keeps moving while its driver is descheduled,
-// so every tick integrates the wall-clock (CLOCK_MONOTONIC) time that really
-// passed since the last one, in equal sub-steps of at most one period, each
+// so every tick integrates the time that really passed since the last one
+// (CLOCK_MONOTONIC), in equal sub-steps of at most min(one period, 1 ms), each
 // joint under the command it held (commands taken at a tick act from that
 // tick on) or under its brake from the moment that command is older than the
-// watchdog's command timeout. A late tick therefore catches up instead of
-// leaving the simulated arm behind the controller's clock, and each joint
-// state is stamped with the instant it describes (stamp.source_time_ns: the
-// tick's wall time, dds_time()).
+// watchdog's command timeout, counted from the command's stamp (a command
+// that waited while this driver was descheduled is stale). A late tick
+// therefore catches up instead of leaving the simulated arm behind the
+// controller's clock, and each joint state is stamped with the instant it
+// describes (stamp.source_time_ns: the tick's wall time, dds_time()).
 //
 // The arm's rigid-body load (robot config `load { … }`):
 // - a driver serving every joint integrates the coupled arm exactly
 //   (plant::ArmPlant: M(q) couples the joints);
 // - a driver serving some joints (one process per joint) loads each of them
 //   with plant::JointLoadModel from the other joints' latest states on DDS:
-//   their positions and velocities as published (up to a period old) and their
-//   accelerations from velocity differences, its own acceleration solved
-//   implicitly. The approximation's error is the others' one-period lag (see
-//   libs/plant/arm_plant.hpp; ~1e-4 rad over a 2 s move in its tests).
+//   their positions carried from their states' instants to each sub-step at
+//   their published velocities, and their accelerations from velocity
+//   differences over their states' instants; its own acceleration is solved
+//   implicitly. The approximation's error is the others' lag of about a
+//   period (see libs/plant/arm_plant.hpp; ~1e-4 rad over a 2 s move in its
+//   tests).
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -51,15 +54,16 @@ class MotorDriver final : public runtime::Service {
     bool braked = true;
   };
 
-  void take_commands(Clock::time_point now);
+  // `now` and `now_ns` are the same instant on the steady and wall clocks.
+  void take_commands(Clock::time_point now, int64_t now_ns);
   // Integrates from sim_time_ to `now` (see the top of this file).
-  void advance_to(Clock::time_point now);
+  void advance_to(Clock::time_point now, int64_t now_ns);
   // Brakes each joint whose command is older than the timeout at time `t`
   // (logging changes); true when every joint is braked.
   bool update_brakes(Clock::time_point t);
   void estimate_others();  // the other joints' states, for a per-joint load
   void step_coupled(double dt);
-  void step_separately(double dt);
+  void step_separately(double dt, int64_t at_ns);  // at_ns: the sub-step's middle
   void publish_states(int64_t time_ns);
 
   const config::RobotConfig& robot_;
@@ -78,8 +82,9 @@ class MotorDriver final : public runtime::Service {
   Eigen::VectorXd previous_velocities_;
   std::vector<int64_t> previous_state_ns_;
   // Workspace, one entry per robot joint, sized once (no allocation per tick).
-  Eigen::VectorXd command_, q_, qd_, held_, qdd_others_;
+  Eigen::VectorXd command_, q_, qd_, held_, qdd_others_, others_q_;
   bool load_error_logged_ = false;
+  bool clock_warning_logged_ = false;
 };
 
 }  // namespace armstack::services
