@@ -168,7 +168,9 @@ class Motion : public ::testing::Test {
 };
 
 TEST_F(Motion, PreemptionKeepsTheReferenceVelocityContinuous) {
-  const auto first = cli({"goal", "--xyz", "0.35", "0.25", "0.55", "--duration", "2", "--json"});
+  // 4 s: after 40 % the second goal's command has 2.4 s to start and send
+  // (slow under the sanitizer build), and the first is still moving.
+  const auto first = cli({"goal", "--xyz", "0.35", "0.25", "0.55", "--duration", "4", "--json"});
   ASSERT_EQ(first.exit_code, 0) << first.err;
   const uint64_t first_id = json::parse(first.out)["goal_id"];
   wait_progress(first_id, 0.4);  // mid-move, near peak speed

@@ -54,11 +54,14 @@ bool JointStateCache::take_braked_since(uint32_t j, int64_t since_ns) {
   return seen;
 }
 
-std::chrono::nanoseconds JointStateCache::state_age(uint32_t j, int64_t now_ns,
+std::chrono::nanoseconds JointStateCache::state_age(uint32_t j,
+                                                    std::chrono::steady_clock::time_point now,
+                                                    int64_t now_ns,
                                                     std::chrono::nanoseconds at_most) const {
-  const std::chrono::nanoseconds taken = age(j);
+  if (j >= received_.size() || received_[j].time_since_epoch().count() == 0) return at_most;
+  const auto taken = std::chrono::duration_cast<std::chrono::nanoseconds>(now - received_[j]);
   const std::chrono::nanoseconds stamped(now_ns - state_ns_[j]);
-  return std::min(std::max(stamped, taken), at_most);
+  return std::clamp(std::max(stamped, taken), std::chrono::nanoseconds::zero(), at_most);
 }
 
 bool JointStateCache::fresh(std::chrono::nanoseconds max_age,

@@ -285,7 +285,7 @@ void Controller::step(Clock::time_point now, int64_t tick_ns) {
     const uint32_t j = joints_[k];
     // The error compares the state with the reference at the instant the
     // state describes: a late state is not mistaken for a lagging arm.
-    const std::chrono::nanoseconds age = joint_states_.state_age(j, tick_ns, state_timeout_);
+    const std::chrono::nanoseconds age = joint_states_.state_age(j, now, tick_ns, state_timeout_);
     if (age != evaluated_age) {
       reference_at(now - age, state_reference_);
       evaluated_age = age;

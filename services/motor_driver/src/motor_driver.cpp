@@ -64,8 +64,12 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
                           : "arm load from the other joints' published states");
 }
 
-void MotorDriver::take_commands(Clock::time_point now, int64_t now_ns) {
+void MotorDriver::take_commands() {
   commands_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {
+    // The clocks are read once the command is here: one read before the
+    // take could precede a command sent during a stall in between.
+    const auto now = Clock::now();
+    const int64_t now_ns = dds_time();
     if (c.joint >= slot_of_joint_.size() || slot_of_joint_[c.joint] < 0) return;
     if (!std::isfinite(c.torque_nm)) {
       log_->warn("joint {}: non-finite torque command ignored", c.joint);
@@ -110,6 +114,12 @@ bool MotorDriver::update_brakes(Clock::time_point t) {
 
 void MotorDriver::advance_to(Clock::time_point now, int64_t now_ns) {
   if (others_) estimate_others();
+  // A tick integrates for at most half a period of CPU: what is left waits
+  // for the next tick (the states then describe a slightly older instant,
+  // and say so), so a slow host never sends this SCHED_FIFO loop into a
+  // spiral of ever longer catch-ups.
+  const auto budget_end = Clock::now() + max_substep_ / 2;
+  bool stepped = false;
   while (sim_time_ < now) {
     if (update_brakes(sim_time_)) {
       // Braked joints do not move, and no command can arrive before the
@@ -123,6 +133,8 @@ void MotorDriver::advance_to(Clock::time_point now, int64_t now_ns) {
       sim_time_ = now;
       break;
     }
+    if (stepped && Clock::now() >= budget_end) break;
+    stepped = true;
     // Equal sub-steps of at most max_substep_ up to `now`, re-judging the
     // brakes at the start of each.
     const Clock::duration left = now - sim_time_;
@@ -140,6 +152,25 @@ void MotorDriver::advance_to(Clock::time_point now, int64_t now_ns) {
                                        .count());
     }
     sim_time_ = substeps == 1 ? now : end;
+  }
+  // After a stall the lag shrinks tick by tick. One that stays beyond
+  // kMaxLag without shrinking means this host cannot integrate the arm in
+  // real time: let the simulated arm lose the time (as stepping one period
+  // per tick did) rather than lag further, and say so.
+  const Clock::duration lag = now - sim_time_;
+  const bool falling_behind = lag > kMaxLag && previous_lag_ > kMaxLag && lag >= previous_lag_;
+  previous_lag_ = lag;
+  if (falling_behind) {
+    dropped_ += lag - kMaxLag;
+    sim_time_ = now - kMaxLag;
+    previous_lag_ = kMaxLag;
+    if (now - last_drop_warning_ > 1s) {
+      log_->warn(
+          "the simulation runs slower than real time here: {:.1f} ms of simulated time "
+          "dropped so far (the arm pauses meanwhile)",
+          std::chrono::duration<double, std::milli>(dropped_).count());
+      last_drop_warning_ = now;
+    }
   }
 }
 
@@ -254,12 +285,18 @@ void MotorDriver::run(const runtime::StopSource& stop) {
     const auto now = Clock::now();
     const int64_t now_ns = dds_time();
     advance_to(now, now_ns);  // under the commands held since the last tick
-    publish_states(now_ns);
-    take_commands(now, now_ns);  // these act from now on
+    // Stamped with the instant they describe (sim_time_ on the wall clock).
+    publish_states(now_ns -
+                   std::chrono::duration_cast<std::chrono::nanoseconds>(now - sim_time_).count());
+    take_commands();  // these act from now on
     update_brakes(now);
     if (++ticks % 100 == 0) health_.set_loop(loop.statistics());
   }
   log_->info("loop statistics: {}", runtime::format(loop.statistics(), loop.period_s() * 1e6));
+  if (dropped_ > Clock::duration::zero()) {
+    log_->warn("simulated time dropped because the host was too slow: {:.1f} ms",
+               std::chrono::duration<double, std::milli>(dropped_).count());
+  }
 }
 
 }  // namespace armstack::services

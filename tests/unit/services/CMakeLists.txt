@@ -1,2 +1,2 @@
-armstack_add_gtest(NAME test_services SOURCES test_control_log.cpp
-  DEPS armstack::service_controller)
+armstack_add_gtest(NAME test_services SOURCES test_control_log.cpp test_joint_state_cache.cpp
+  DEPS armstack::service_controller armstack::test_support)

@@ -28,10 +28,15 @@ class JointStateCache {
   [[nodiscard]] int64_t state_time_ns(uint32_t j) const { return state_ns_[j]; }
   // Time since joint `j`'s last state was taken here; max() when none has come yet.
   [[nodiscard]] std::chrono::nanoseconds age(uint32_t j) const;
-  // How old joint `j`'s state is at wall time `now_ns`: now - its stamp, but
-  // never less than the time since it was taken here (a clock ahead of ours
-  // cannot make a state younger than that) nor more than `at_most`.
-  [[nodiscard]] std::chrono::nanoseconds state_age(uint32_t j, int64_t now_ns,
+  // How old joint `j`'s state is at the instant `now` (steady clock) =
+  // `now_ns` (wall clock), a control step's: now_ns - its stamp, but never
+  // less than the time from its taking here to `now` (a clock ahead of ours
+  // cannot make a state younger than that), nor less than 0 or more than
+  // `at_most`. Both ends are the step's instant, not the time of the call: a
+  // stall between the two must not age the state.
+  [[nodiscard]] std::chrono::nanoseconds state_age(uint32_t j,
+                                                   std::chrono::steady_clock::time_point now,
+                                                   int64_t now_ns,
                                                    std::chrono::nanoseconds at_most) const;
   // True once per joint brake reported since the last call: a state with
   // `braked` set whose instant is at or after `since_ns` (wall clock).

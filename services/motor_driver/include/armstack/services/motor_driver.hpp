@@ -12,7 +12,11 @@
 // that waited while this driver was descheduled is stale). A late tick
 // therefore catches up instead of leaving the simulated arm behind the
 // controller's clock, and each joint state is stamped with the instant it
-// describes (stamp.source_time_ns: the tick's wall time, dds_time()).
+// describes (stamp.source_time_ns, on the wall clock, dds_time()). A tick
+// integrates for at most half a period of CPU and the rest waits for the next
+// one (after a stall the lag shrinks tick by tick); on a host too slow to
+// simulate in real time the lag stops shrinking, and beyond kMaxLag the time
+// is dropped (logged).
 //
 // The arm's rigid-body load (robot config `load { … }`):
 // - a driver serving every joint integrates the coupled arm exactly
@@ -54,9 +58,9 @@ class MotorDriver final : public runtime::Service {
     bool braked = true;
   };
 
-  // `now` and `now_ns` are the same instant on the steady and wall clocks.
-  void take_commands(Clock::time_point now, int64_t now_ns);
-  // Integrates from sim_time_ to `now` (see the top of this file).
+  void take_commands();
+  // Integrates from sim_time_ to `now` (see the top of this file); `now` and
+  // `now_ns` are the same instant on the steady and wall clocks.
   void advance_to(Clock::time_point now, int64_t now_ns);
   // Brakes each joint whose command is older than the timeout at time `t`
   // (logging changes); true when every joint is braked.
@@ -74,8 +78,15 @@ class MotorDriver final : public runtime::Service {
   std::vector<int> slot_of_joint_;  // robot joint index -> entry in joints_, -1 when not ours
   runtime::RealtimeMode realtime_;
   Clock::duration command_timeout_;
-  Clock::duration max_substep_{};          // one period of the loop, at most 1 ms
-  Clock::time_point sim_time_{};           // the instant the simulated arm is at
+  Clock::duration max_substep_{};  // one period of the loop, at most 1 ms
+  Clock::time_point sim_time_{};   // the instant the simulated arm is at
+  // How far the simulated arm may lag the clock when a host is too slow to
+  // integrate it in real time (a tick integrates for at most half a period):
+  // a lag beyond it that does not shrink is dropped, counted and logged.
+  static constexpr Clock::duration kMaxLag = std::chrono::milliseconds(20);
+  Clock::duration previous_lag_{};
+  Clock::duration dropped_{};
+  Clock::time_point last_drop_warning_{};
   std::optional<plant::ArmPlant> plant_;   // every joint here
   std::optional<JointStateCache> others_;  // some joints here, with a load
   // The others' previous velocities and state times, for their accelerations.
