@@ -215,7 +215,7 @@ class PlannerSession {
 
 // Shared by goal and program: follow to the end, print, exit code.
 int finish(PlannerSession& session, uint64_t id, Clock::time_point sent, double timeout_s,
-           std::optional<Eigen::Vector3d> target, bool json) {
+           const std::optional<Eigen::Vector3d>& target, bool json) {
   const auto final_status = session.follow(id, timeout_s);
   if (!final_status) {
     std::cerr << "armstack: no final status for " << id << " within " << timeout_s << " s\n";
