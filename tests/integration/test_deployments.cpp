@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -50,6 +51,28 @@ std::vector<pid_t> started_pids(const std::string& output) {
   return pids;
 }
 
+// Stops the launcher (SIGTERM) with the time its own shutdown may take: it
+// stops its processes one by one, in reverse order, each given 5 s before
+// SIGKILL, and a starved host stretches each. Then nothing it started may be
+// left; a leftover fails the test and is killed by its PID, so no test leaves
+// a process behind.
+void stop_launcher(Process& launcher) {
+  const auto pids = started_pids(launcher.output());
+  const auto grace = std::chrono::milliseconds(5000 * static_cast<int64_t>(pids.size()) + 10000);
+  EXPECT_EQ(launcher.stop(grace), 0) << launcher.output();
+  EXPECT_FALSE(pids.empty()) << launcher.output();
+  for (pid_t pid : pids) {
+    if (::kill(pid, 0) != 0) continue;
+    ADD_FAILURE() << "pid " << pid << " still runs after the launcher stopped";
+    // Only one of ours (a PID may have been reused since it was reported).
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/" + std::to_string(pid) + "/exe", ec);
+    if (!ec && exe.parent_path() == std::filesystem::path(testing::bin("armstack")).parent_path()) {
+      ::kill(pid, SIGKILL);
+    }
+  }
+}
+
 json goal(uint32_t domain, const std::string& robot, const std::vector<std::string>& xyz,
           std::vector<std::string> prefix = {}, std::vector<std::string> extra = {}) {
   std::vector<std::string> argv = std::move(prefix);
@@ -81,11 +104,7 @@ TEST_P(Deployments, GoalSucceedsWithinOneMillimetre) {
     EXPECT_EQ(second["state"], "succeeded");
     EXPECT_LT(second.value("error_mm", 1e9), 1.0);
   }
-  EXPECT_EQ(launcher.stop(), 0) << launcher.output();
-  // Nothing the launcher started is left.
-  const auto pids = started_pids(launcher.output());
-  EXPECT_FALSE(pids.empty());
-  for (pid_t pid : pids) EXPECT_NE(::kill(pid, 0), 0) << "pid " << pid << " still runs";
+  stop_launcher(launcher);  // and nothing it started is left
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, Deployments,
@@ -105,7 +124,7 @@ TEST(Launcher, LoggedDeploymentRecordsTheRunWithoutLosses) {
   ASSERT_TRUE(wait_for_output(launcher, "all services ready")) << launcher.output();
   const json result = goal(domain.id(), "arm3r", {"0.3", "0.25", "0.55"});
   EXPECT_EQ(result["state"], "succeeded");
-  EXPECT_EQ(launcher.stop(), 0) << launcher.output();
+  stop_launcher(launcher);
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     if (e.path().extension() == ".mcap") files.push_back(e.path().string());
@@ -148,7 +167,7 @@ TEST(Launcher, RestartsACrashedServiceAndTheNextGoalSucceeds) {
   const json next = goal(domain.id(), "arm3r", {"0.3", "-0.25", "0.5"});
   EXPECT_EQ(next["state"], "succeeded");
   EXPECT_LT(next.value("error_mm", 1e9), 1.0);
-  EXPECT_EQ(launcher.stop(), 0) << launcher.output();
+  stop_launcher(launcher);
 }
 
 TEST(Launcher, DryRunPrintsThePlanAndStartsNothing) {
@@ -214,7 +233,7 @@ class TwoHosts : public ::testing::Test {
   }
 
   void TearDown() override {
-    for (auto& p : launchers_) p.stop();
+    for (auto& p : launchers_) p.stop(60s);  // they stop their processes one by one
     launchers_.clear();
     for (const auto& ns : {arm_, cell_}) {
       if (!ns.empty()) testing::run_command({"/usr/sbin/ip", "netns", "del", ns}, {}, 10s);
@@ -257,7 +276,7 @@ TEST_F(TwoHosts, GoalSucceedsWithServicesSplitAcrossTwoHosts) {
                            {"--dds-config", out + "/cyclonedds-cell.xml"});
   EXPECT_EQ(result["state"], "succeeded");
   EXPECT_LT(result.value("error_mm", 1e9), 1.0);
-  for (auto& l : launchers_) EXPECT_EQ(l.stop(), 0) << l.output();
+  for (auto& l : launchers_) stop_launcher(l);
   launchers_.clear();
 }
 

@@ -114,11 +114,13 @@ bool MotorDriver::update_brakes(Clock::time_point t) {
 
 void MotorDriver::advance_to(Clock::time_point now, int64_t now_ns) {
   if (others_) estimate_others();
-  // A tick integrates for at most half a period of CPU: what is left waits
-  // for the next tick (the states then describe a slightly older instant,
-  // and say so), so a slow host never sends this SCHED_FIFO loop into a
-  // spiral of ever longer catch-ups.
-  const auto budget_end = Clock::now() + max_substep_ / 2;
+  // A tick integrates for at most a tenth of a period of CPU (at least one
+  // sub-step): what is left waits for the next tick (the states then describe
+  // a slightly older instant, and say so). A catch-up after a stall thus
+  // spreads over a few ticks, and several drivers sharing a starved host (a
+  // per-joint deployment) never take the CPU from everything else at their
+  // SCHED_FIFO priority.
+  const auto budget_end = Clock::now() + max_substep_ / 10;
   bool stepped = false;
   while (sim_time_ < now) {
     if (update_brakes(sim_time_)) {

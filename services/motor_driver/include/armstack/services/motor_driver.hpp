@@ -13,8 +13,8 @@
 // therefore catches up instead of leaving the simulated arm behind the
 // controller's clock, and each joint state is stamped with the instant it
 // describes (stamp.source_time_ns, on the wall clock, dds_time()). A tick
-// integrates for at most half a period of CPU and the rest waits for the next
-// one (after a stall the lag shrinks tick by tick); on a host too slow to
+// integrates for at most a tenth of a period of CPU and the rest waits for the
+// next one (after a stall the lag shrinks tick by tick); on a host too slow to
 // simulate in real time the lag stops shrinking, and beyond kMaxLag the time
 // is dropped (logged).
 //
@@ -81,7 +81,7 @@ class MotorDriver final : public runtime::Service {
   Clock::duration max_substep_{};  // one period of the loop, at most 1 ms
   Clock::time_point sim_time_{};   // the instant the simulated arm is at
   // How far the simulated arm may lag the clock when a host is too slow to
-  // integrate it in real time (a tick integrates for at most half a period):
+  // integrate it in real time (a tick integrates for a tenth of a period):
   // a lag beyond it that does not shrink is dropped, counted and logged.
   static constexpr Clock::duration kMaxLag = std::chrono::milliseconds(20);
   Clock::duration previous_lag_{};
