@@ -22,6 +22,14 @@ DataAvailableListener::DataAvailableListener(dds_entity_t reader, Callback callb
   const dds_return_t rc = dds_set_listener(reader_, listener);
   dds_delete_listener(listener);  // the reader keeps its own copy
   check(rc, "set data-available listener");
+  if (on_liveliness_) {
+    // Changes from before the listener accumulate into one status whose
+    // last_publication_handle tells nothing of the others (seen: two writers
+    // matched and one lost, reported as one "+1 alive, +1 not alive" of the
+    // lost one). Reset it: from here each change comes on its own.
+    dds_liveliness_changed_status_t pending{};
+    (void)dds_get_liveliness_changed_status(reader_, &pending);
+  }
   invoke();
 }
 

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -203,6 +204,76 @@ TEST(DdsListener, TakesWhatArrivedBeforeAndAfterItAndReportsExceptions) {
   });
   EXPECT_EQ(left, std::vector<uint64_t>{5});
   EXPECT_EQ(seen.size(), 3u);
+}
+
+// Liveliness changes come one writer at a time from the listener's
+// installation on, even when writers matched (and asserted) before it: those
+// earlier changes must not fold into the first report of a later loss.
+TEST(DdsListener, ReportsEachWritersLivelinessChangeFromItsInstallation) {
+  testing::TestDomain domain;
+  Participant a(DomainOptions{domain.id(), {}});
+  Participant b(DomainOptions{domain.id(), {}});
+  Reader<armstack_CancelRequest> reader(b, "test/lively", profile("command"));
+  const Entity topic(check(
+      dds_create_topic(a.handle(), &armstack_CancelRequest_desc, "test/lively", nullptr, nullptr),
+      "create topic"));
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_liveliness(qos, DDS_LIVELINESS_MANUAL_BY_TOPIC, DDS_MSECS(200));
+  const Entity kept(check(dds_create_writer(a.handle(), topic.handle(), qos, nullptr), "writer"));
+  const Entity lost(check(dds_create_writer(a.handle(), topic.handle(), qos, nullptr), "writer"));
+  dds_delete_qos(qos);
+  ASSERT_TRUE(reader.wait_for_writers(2, 10s));
+  // Each writes once (asserting its liveliness); wait until both samples are in.
+  std::map<uint64_t, dds_instance_handle_t> handle_of;  // goal id -> writer, as the reader knows it
+  for (uint64_t id : {1, 2}) {
+    armstack_CancelRequest c{};
+    c.goal_id = id;
+    ASSERT_EQ(dds_write(id == 1 ? kept.handle() : lost.handle(), &c), DDS_RETCODE_OK);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (handle_of.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    reader.take_each([&](const armstack_CancelRequest& c, const dds_sample_info_t& info) {
+      handle_of[c.goal_id] = info.publication_handle;
+    });
+    std::this_thread::sleep_for(1ms);
+  }
+  ASSERT_EQ(handle_of.size(), 2u);
+
+  struct Change {
+    dds_instance_handle_t writer;
+    int32_t alive_change, not_alive_change;
+  };
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<Change> changes;
+  const DataAvailableListener listener(
+      reader.handle(), [] {}, {},
+      [&](const dds_liveliness_changed_status_t& s) {
+        const std::lock_guard lock(mutex);
+        changes.push_back(
+            {s.last_publication_handle, s.alive_count_change, s.not_alive_count_change});
+        cv.notify_all();
+      });
+  // `kept` keeps asserting; `lost` falls silent and loses its 200 ms lease.
+  std::atomic<bool> stop{false};
+  std::thread asserter([&] {
+    while (!stop) {
+      (void)dds_assert_liveliness(kept.handle());
+      std::this_thread::sleep_for(20ms);
+    }
+  });
+  {
+    std::unique_lock lock(mutex);
+    EXPECT_TRUE(cv.wait_for(lock, 10s, [&] { return !changes.empty(); }));
+  }
+  stop = true;
+  asserter.join();
+  const std::lock_guard lock(mutex);
+  ASSERT_FALSE(changes.empty());
+  EXPECT_EQ(changes.front().writer, handle_of[2]) << "the silent writer";
+  EXPECT_EQ(changes.front().alive_change, -1);
+  EXPECT_EQ(changes.front().not_alive_change, 1);
 }
 
 TEST(DdsParticipant, BadConfigIsATypedErrorNamingTheConfig) {

@@ -6,7 +6,8 @@
 // (see DESIGN.md), so latency-critical intake (goals, trajectories) uses this.
 // Keep callbacks short: they hold up every other delivery on that thread.
 // Optionally it also reports each change of a matched writer's liveliness
-// (Cyclone gives one reader one listener, so both live here).
+// (Cyclone gives one reader one listener, so both live here), from the
+// listener's installation on: writers matched before are taken as alive.
 #include <dds/dds.h>
 
 #include <functional>
