@@ -7,9 +7,9 @@
 // stack's default loopback configuration (dds::Participant default) and the "request" QoS
 // profile. After a warm-up, >= 10,000 round trips; floor one-way = RTT p50 / 2.
 //
-// Stack: for each deployment, `armstack launch <source>/deploy/<name>.pbtxt --domain D`
-// (output in build/bench-logs/latency-<name>.log); launch-to-ready is the time until
-// the launcher prints "all services ready", confirmed by a ready planner on the health
+// Stack: for each deployment, <source>/deploy/<name>.pbtxt on domain D under the supervisor
+// (libs/launch; output in build/bench-logs/latency-<name>.log); launch-to-ready is the time
+// until the supervisor sees every process ready, confirmed by a ready planner on the health
 // topic. This process is then the client: it writes GoalPose on arm3r/goal ("command")
 // and observes arm3r/cartesian_trajectory, arm3r/joint_trajectory ("trajectory") and
 // arm3r/motor_command ("control", keep-last 64) from listeners, arm3r/goal_status
@@ -63,9 +63,11 @@
 #include <vector>
 
 #include "armstack/bench/support.hpp"
+#include "armstack/config/deployment.hpp"
 #include "armstack/dds/entity.hpp"
 #include "armstack/dds/qos.hpp"
 #include "armstack/dds/topic.hpp"
+#include "armstack/launch/supervisor.hpp"
 #include "armstack/runtime/child_process.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/stop.hpp"
@@ -576,19 +578,21 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
   std::error_code ec;
   fs::create_directories(paths.logs, ec);
   const fs::path log = paths.logs / ("latency-" + name + ".log");
-  const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (log_fd < 0) throw std::runtime_error("cannot write " + log.string());
+  std::ofstream log_out(log);
+  if (!log_out) throw std::runtime_error("cannot write " + log.string());
+  std::mutex log_mutex;
+  const config::LoadedDeployment loaded = config::load_deployment(deployment);
+  launch::SupervisorOptions supervised;
+  supervised.domain = participant.domain_id();
+  supervised.bin_dir = paths.bin;
+  supervised.on_line = [&](const std::string& who, const std::string& line) {
+    const std::lock_guard lock(log_mutex);
+    log_out << "[" << who << "] " << line << std::endl;
+  };
   const auto launched = Clock::now();
-  Child launcher(runtime::spawn({{cli.string(), "launch", deployment.string(), "--domain",
-                                  std::to_string(participant.domain_id())},
-                                 {},
-                                 log_fd,
-                                 log_fd}),
-                 "armstack launch " + name, 30s);  // it stops each child within 5 s
-  ::close(log_fd);
-  say("armstack launch " + deployment.string() + " --domain " +
-      std::to_string(participant.domain_id()) + " (pid " + std::to_string(launcher.pid()) +
-      "), log " + log.string());
+  launch::BackgroundSupervisor launcher(loaded, supervised);
+  say("supervising " + deployment.string() + " on domain " +
+      std::to_string(participant.domain_id()) + ", log " + log.string());
 
   Json result;
   result["hops"] = kStackHops;
@@ -601,13 +605,7 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
     health.update();
     const double elapsed = std::chrono::duration<double>(Clock::now() - launched).count();
     if (!planner_ready_s && health.ready("planner")) planner_ready_s = elapsed;
-    if (!ready_s && read_text(log).find("all services ready") != std::string::npos) {
-      ready_s = elapsed;
-    }
-    if (launcher.poll()) {
-      throw std::runtime_error("armstack launch exited early (" + std::to_string(*launcher.poll()) +
-                               "):\n" + tail(read_text(log), 20));
-    }
+    if (!ready_s && launcher.wait_ready(std::chrono::duration<double>(0))) ready_s = elapsed;
     if (abort.requested() || Clock::now() > ready_deadline) {
       throw std::runtime_error("the stack was not ready within 60 s:\n" + tail(read_text(log), 20));
     }
@@ -722,15 +720,18 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
   }
   const double goals_s = std::chrono::duration<double>(Clock::now() - goals_started).count();
 
-  // Shut down: SIGTERM to the launcher, which stops its children in reverse order.
-  const int launcher_code = launcher.stop(30s);
-  const std::string output = read_text(log);
+  // Shut down: the supervisor stops the processes in reverse order.
+  const int launcher_code = launcher.stop();
   std::vector<pid_t> left;
-  for (pid_t pid : started_pids(output)) {
+  {
+    const std::lock_guard lock(log_mutex);
+    log_out.flush();
+  }
+  for (pid_t pid : started_pids(read_text(log))) {
     if (alive(pid)) left.push_back(pid);
   }
-  for (pid_t pid : left) {  // started by our launcher: stop them by PID, report them
-    std::cerr << "bench_latency: pid " << pid << " started by the launcher is still running\n";
+  for (pid_t pid : left) {  // started by our supervisor: stop them by PID, report them
+    std::cerr << "bench_latency: pid " << pid << " started by the supervisor is still running\n";
     ::kill(pid, SIGTERM);
   }
   if (abort.requested()) throw std::runtime_error("stopped before the end of " + name);

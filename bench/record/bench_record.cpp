@@ -319,6 +319,7 @@ Result run_recorder(const char* self, uint32_t domain, uint32_t size, double sec
   armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
   armstack::recording::RecorderOptions o;
   o.output = file;
+  o.overwrite = true;  // one scratch file, rewritten per repeat
   o.include = kTopic;
   const double cpu0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
@@ -419,6 +420,7 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
     armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
     armstack::recording::RecorderOptions o;
     o.output = file;
+    o.overwrite = true;
     o.include = kPacedTopic;
     armstack::recording::Recorder recorder(participant, o);
     wait_child(spawn(self, {"--publish-paced", std::to_string(domain), std::to_string(seconds)}));

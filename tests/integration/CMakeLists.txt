@@ -55,3 +55,10 @@ armstack_add_gtest(NAME test_integration_control SOURCES test_control.cpp test_s
   DEPS armstack::test_support armstack::service_controller nlohmann_json::nlohmann_json LABELS integration TIMEOUT 120)
 add_dependencies(test_integration_control armstack armstack_planner armstack_ik
   armstack_controller armstack_motor_driver armstack_gripper)
+
+# The fault matrix: a process killed or frozen under `armstack launch`.
+armstack_add_gtest(NAME test_integration_faults SOURCES test_faults.cpp
+  DEPS armstack::test_support armstack::fault_matrix
+  LABELS integration faults TIMEOUT 120)
+add_dependencies(test_integration_faults armstack armstack_planner armstack_ik
+  armstack_controller armstack_motor_driver armstack_gripper armstack_allinone)

@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "armstack/runtime/topics.hpp"
 #include "control_chain.hpp"
 
 namespace armstack {
@@ -90,8 +92,59 @@ TEST_F(ControlChain, ControllerHoldsWhenTheTrajectorySourceDies) {
   std::string text;
   // The trajectory QoS lease is 500 ms.
   ASSERT_EQ(wait_status(id, armstack_GOAL_ABORTED, 3s, &text), armstack_GOAL_ABORTED) << logs();
-  EXPECT_NE(text.find("source"), std::string::npos) << text;
+  EXPECT_NE(text.find("the ik service stopped answering"), std::string::npos) << text;
   (void)processes_[kIk].wait(1s);
+}
+
+TEST_F(ControlChain, DriverRefusesASecondCommandSourceAndKeepsServing) {
+  start("arm3r.pbtxt");
+  const auto joint0 = [&] {
+    double q = NAN;
+    const auto deadline = std::chrono::steady_clock::now() + 2s;
+    while (std::isnan(q) && std::chrono::steady_clock::now() < deadline) {
+      states_->take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
+        if (s.joint == 0) q = s.position_rad;
+      });
+      std::this_thread::sleep_for(1ms);
+    }
+    return q;
+  };
+  const double before = joint0();
+  // A second "controller" floods joint 0 with full torque, and with brakes,
+  // at 10 kHz for half a second, while the real one holds the arm.
+  dds::Writer<armstack_MotorCommand> rogue(
+      *participant_, runtime::topics::name(robot_.name(), runtime::topics::kMotorCommand),
+      dds::profile("control"));
+  ASSERT_TRUE(rogue.wait_for_readers(1, 5s));
+  const auto until = std::chrono::steady_clock::now() + 500ms;
+  int sent = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    armstack_MotorCommand c{};
+    c.joint = 0;
+    c.torque_nm = 50.0;
+    c.brake = sent % 2 == 1;
+    rogue.write(c);
+    if (++sent % 10 == 0) std::this_thread::sleep_for(1ms);
+  }
+  const double after = joint0();
+  EXPECT_LT(std::abs(after - before), 1e-3) << "joint 0 moved under a second command source";
+  for (bool b : braked_flags()) EXPECT_FALSE(b) << "a rogue brake was obeyed";
+  // Still serving: the next goal succeeds, and the driver said why it refused.
+  const auto r =
+      cli({"goal", "--xyz", "0.3", "0.2", "0.6", "--duration", "1.0", "--wait", "--json"});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err << logs();
+  processes_[kDriver].stop();
+  const std::string driver_log = processes_[kDriver].output();
+  EXPECT_NE(driver_log.find("commands from a second writer refused"), std::string::npos)
+      << driver_log;
+  EXPECT_NE(driver_log.find("from a second writer"), std::string::npos) << driver_log;
+  // At most about one line a second for the flood, not one per command.
+  size_t lines = 0;
+  for (size_t at = driver_log.find("second writer refused"); at != std::string::npos;
+       at = driver_log.find("second writer refused", at + 1)) {
+    ++lines;
+  }
+  EXPECT_LE(lines, 3u) << sent << " rogue commands\n" << driver_log;
 }
 
 }  // namespace

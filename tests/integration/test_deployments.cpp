@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -141,6 +142,62 @@ TEST(Launcher, LoggedDeploymentRecordsTheRunWithoutLosses) {
   EXPECT_EQ(counts["arm3r/goal"], 1u);
   EXPECT_GT(counts["arm3r/joint_state"], 1000u);
   EXPECT_GT(counts["arm3r/motor_command"], 1000u);
+}
+
+// A killed logger loses at most what it had not flushed: its file is
+// recovered (the original kept beside it) and its restart writes a new file
+// instead of replacing the old one.
+TEST(Launcher, AKilledLoggerLosesOnlyItsOpenChunkAndItsRestartWritesANewFile) {
+  testing::TestDomain domain;
+  const std::string dir = logs_dir() + "/recordings";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Process launcher(
+      {testing::bin("armstack"), "launch", testing::source_path("deploy/per_service_logged.pbtxt"),
+       "--domain", std::to_string(domain.id())},
+      {{"ARMSTACK_RECORD_DIR", dir}}, logs_dir() + "/launch.log");
+  ASSERT_TRUE(wait_for_output(launcher, "all services ready")) << launcher.output();
+  EXPECT_EQ(goal(domain.id(), "arm3r", {"0.3", "0.25", "0.55"})["state"], "succeeded");
+  std::this_thread::sleep_for(1s);  // past the recorder's 0.5 s flush interval
+  std::smatch m;
+  const std::string out = launcher.output();
+  ASSERT_TRUE(std::regex_search(out, m, std::regex(R"(started logger \(pid (\d+)\))"))) << out;
+  ASSERT_EQ(::kill(static_cast<pid_t>(std::stoi(m[1])), SIGKILL), 0);  // by its PID
+  ASSERT_TRUE(wait_for_output(launcher, "ready: logger (logger, pid")) << launcher.output();
+  ASSERT_TRUE(wait_for_output(launcher, ", restart 1)")) << launcher.output();
+  EXPECT_EQ(goal(domain.id(), "arm3r", {"0.35", "0.2", "0.5"})["state"], "succeeded");
+  stop_launcher(launcher);
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() == ".mcap") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
+    return std::filesystem::last_write_time(a) < std::filesystem::last_write_time(b);
+  });
+  ASSERT_EQ(files.size(), 2u) << launcher.output();
+  // The killed logger's file (the first) needs recovery; the original stays.
+  const auto damaged =
+      testing::run_command({testing::bin("armstack"), "log", "info", files[0]}, {}, 30s);
+  EXPECT_NE(damaged.exit_code, 0) << damaged.out;
+  const auto size_before = std::filesystem::file_size(files[0]);
+  const auto rec =
+      testing::run_command({testing::bin("armstack"), "log", "recover", files[0]}, {}, 30s);
+  ASSERT_EQ(rec.exit_code, 0) << rec.out << rec.err;
+  ASSERT_TRUE(std::filesystem::exists(files[0] + ".orig")) << rec.out;
+  EXPECT_EQ(std::filesystem::file_size(files[0] + ".orig"), size_before);
+  const auto first =
+      testing::run_command({testing::bin("armstack"), "log", "info", files[0], "--json"}, {}, 30s);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  std::map<std::string, uint64_t> counts;
+  for (const auto& t : json::parse(first.out)["topics"]) counts[t["topic"]] = t["message_count"];
+  EXPECT_EQ(counts["arm3r/goal"], 1u) << first.out;  // flushed before the kill
+  EXPECT_GT(counts["arm3r/joint_state"], 1000u) << first.out;
+  const auto second =
+      testing::run_command({testing::bin("armstack"), "log", "info", files[1], "--json"}, {}, 30s);
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  counts.clear();
+  for (const auto& t : json::parse(second.out)["topics"]) counts[t["topic"]] = t["message_count"];
+  EXPECT_EQ(counts["arm3r/goal"], 1u) << second.out;
 }
 
 TEST(Launcher, RestartsACrashedServiceAndTheNextGoalSucceeds) {

@@ -339,5 +339,78 @@ TEST(RecordingBadInput, InfoNamesTheOffsetAndExitsOne) {
   EXPECT_NE(echo.err.find("offset"), std::string::npos) << echo.err;
 }
 
+// No command loses a user's file: recovery keeps the original, refuses
+// to write a file with nothing in it, and outputs are never overwritten
+// without --force.
+TEST(RecordingBadInput, NoCommandDestroysAFile) {
+  const fs::path dir = output_dir() / "no_destroy";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto read = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  // Random bytes after the MCAP magic: nothing to recover.
+  std::string noise = std::string("\x89MCAP0\r\n", 8);
+  uint32_t x = 12345;
+  for (int i = 0; i < 3000; ++i) {
+    x = x * 1664525u + 1013904223u;
+    noise.push_back(static_cast<char>(x >> 24));
+  }
+  const fs::path random = dir / "random.mcap";
+  std::ofstream(random, std::ios::binary) << noise;
+  const auto nothing = armstack_cli({"log", "recover", random.string()});
+  EXPECT_NE(nothing.exit_code, 0) << nothing.out;
+  EXPECT_NE(nothing.err.find("nothing written"), std::string::npos) << nothing.err;
+  EXPECT_EQ(read(random), noise) << "the input was changed";
+  EXPECT_FALSE(fs::exists(dir / "random.mcap.orig"));
+  EXPECT_FALSE(fs::exists(dir / "random.mcap.recovering"));
+
+  // A truncated file recovered in place keeps its original as FILE.orig.
+  const fs::path good = dir / "good.mcap";
+  {
+    log::McapWriter w;
+    w.open(good.string());
+    const auto schema = w.add_schema("m::S", "omgidl", "module m { struct S { double x; }; };");
+    const auto ch = w.add_channel(schema, "t", "cdr");
+    const std::vector<uint8_t> data{0, 1, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8};
+    for (uint32_t i = 0; i < 1000; ++i) w.write_message(ch, i, i, i, data);
+    w.close();
+  }
+  const std::string bytes = read(good);
+  const fs::path cut = dir / "cut.mcap";
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() - 200);
+  const std::string cut_bytes = read(cut);
+  const auto in_place = armstack_cli({"log", "recover", cut.string()});
+  ASSERT_EQ(in_place.exit_code, 0) << in_place.out << in_place.err;
+  EXPECT_EQ(read(dir / "cut.mcap.orig"), cut_bytes);
+  EXPECT_EQ(armstack_cli({"log", "info", cut.string()}).exit_code, 0);
+  // Again: the kept original is not replaced without --force.
+  const auto again = armstack_cli({"log", "recover", cut.string()});
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+  EXPECT_EQ(read(dir / "cut.mcap.orig"), cut_bytes);
+
+  // -o onto an existing file, export -o, record -o: refused without --force.
+  const auto onto =
+      armstack_cli({"log", "recover", (dir / "cut.mcap.orig").string(), "-o", good.string()});
+  EXPECT_NE(onto.exit_code, 0);
+  EXPECT_NE(onto.err.find("--force"), std::string::npos) << onto.err;
+  EXPECT_EQ(read(good), bytes);
+  const fs::path csv = dir / "t.csv";
+  std::ofstream(csv) << "precious\n";
+  const auto exported =
+      armstack_cli({"log", "export", good.string(), "--topic", "t", "--csv", "-o", csv.string()});
+  EXPECT_NE(exported.exit_code, 0);
+  EXPECT_EQ(read(csv), "precious\n");
+  const auto forced = armstack_cli(
+      {"log", "export", good.string(), "--topic", "t", "--csv", "-o", csv.string(), "--force"});
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  const auto recorded = armstack_cli({"record", "-o", good.string(), "--duration", "0.1"});
+  EXPECT_NE(recorded.exit_code, 0);
+  EXPECT_NE(recorded.err.find("--force"), std::string::npos) << recorded.err;
+  EXPECT_EQ(read(good), bytes);
+}
+
 }  // namespace
 }  // namespace armstack

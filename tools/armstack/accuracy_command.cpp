@@ -1,10 +1,8 @@
 // armstack accuracy: an ISO 9283-style positioning test. Starts a deployment
-// on a private domain (as a child `armstack launch`), visits a pose set's
+// on a private domain (under the supervisor, libs/launch), visits a pose set's
 // poses in order for N cycles as goals, measures each attained position from
 // averaged joint states, and reports pose accuracy AP and repeatability RP.
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
+
 #include <unistd.h>
 
 #include <atomic>
@@ -22,9 +20,9 @@
 
 #include "armstack/config/deployment.hpp"
 #include "armstack/config/program.hpp"
+#include "armstack/launch/supervisor.hpp"
 #include "armstack/model/iso9283.hpp"
 #include "armstack/model/robot_kinematics.hpp"
-#include "armstack/runtime/child_process.hpp"
 #include "armstack/runtime/domain_claim.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/stop.hpp"
@@ -72,99 +70,39 @@ fs::path resolve_deployment(const std::string& d) {
   throw CLI::ValidationError("--deployment: no deployment file or name '" + d + "'");
 }
 
-// `armstack launch D --domain X` as a child, by PID. Its output goes to a
-// log file; ready once it says "all services ready".
-class DeploymentProcess {
+// The deployment under the supervisor (libs/launch) on its own thread; its
+// output goes to a log file, its last lines kept for an error message.
+class DeploymentRun {
  public:
-  DeploymentProcess(const fs::path& deployment, uint32_t domain, const fs::path& log) : log_(log) {
-    int fds[2];
-    if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
-    pid_ = runtime::spawn({{fs::read_symlink("/proc/self/exe").string(), "launch",
-                            deployment.string(), "--domain", std::to_string(domain)},
-                           {},
-                           fds[1],
-                           fds[1]});
-    ::close(fds[1]);
-    reader_ = std::thread([this, fd = fds[0]] { pump(fd); });
+  DeploymentRun(const config::LoadedDeployment& deployment, uint32_t domain, const fs::path& log)
+      : log_(log) {
+    launch::SupervisorOptions o;
+    o.domain = domain;
+    o.bin_dir = fs::read_symlink("/proc/self/exe").parent_path();
+    o.on_line = [this](const std::string& who, const std::string& line) {
+      const std::lock_guard lock(mutex_);
+      log_ << "[" << who << "] " << line << std::endl;
+      last_lines_ += "[" + who + "] " + line + "\n";
+      if (last_lines_.size() > 4000) last_lines_.erase(0, last_lines_.size() - 4000);
+    };
+    supervisor_.emplace(deployment, o);
   }
-  DeploymentProcess(const DeploymentProcess&) = delete;
-  DeploymentProcess& operator=(const DeploymentProcess&) = delete;
-  ~DeploymentProcess() { stop(); }
 
-  [[nodiscard]] pid_t pid() const { return pid_; }
-
-  // True once ready; false when it ended or `timeout` passed first.
   bool wait_ready(std::chrono::duration<double> timeout, const runtime::StopSource& stop) {
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(timeout);
-    std::unique_lock lock(mutex_);
-    while (!ready_ && !ended_ && Clock::now() < deadline && !stop.stop_requested()) {
-      cv_.wait_for(lock, 50ms);
-    }
-    return ready_;
+    return supervisor_->wait_ready(timeout, &stop);
   }
-
-  // SIGTERM, wait (the launcher stops its own children, 5 s each at most),
-  // SIGKILL after 30 s. Returns the launcher's exit code.
-  int stop() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      int status = 0;
-      const auto deadline = Clock::now() + 30s;
-      pid_t done = 0;
-      while ((done = ::waitpid(pid_, &status, WNOHANG)) == 0 && Clock::now() < deadline) {
-        std::this_thread::sleep_for(10ms);
-      }
-      if (done == 0) {
-        ::kill(pid_, SIGKILL);
-        ::waitpid(pid_, &status, 0);
-      }
-      code_ = runtime::exit_code(status);
-      pid_ = -1;
-    }
-    if (reader_.joinable()) reader_.join();
-    return code_;
-  }
-
+  // Stops every process; 0 when all stopped cleanly.
+  int stop() { return supervisor_->stop(); }
   [[nodiscard]] std::string tail() {
-    std::lock_guard lock(mutex_);
+    const std::lock_guard lock(mutex_);
     return last_lines_;
   }
 
  private:
-  void pump(int fd) {
-    std::ofstream log(log_);
-    std::string partial;
-    char buffer[4096];
-    ssize_t n;
-    while ((n = ::read(fd, buffer, sizeof buffer)) > 0) {
-      log.write(buffer, n);
-      log.flush();
-      partial.append(buffer, static_cast<size_t>(n));
-      size_t eol;
-      while ((eol = partial.find('\n')) != std::string::npos) {
-        std::string line = partial.substr(0, eol);
-        partial.erase(0, eol + 1);
-        std::lock_guard lock(mutex_);
-        if (line.find("all services ready") != std::string::npos) ready_ = true;
-        last_lines_ += line + "\n";
-        if (last_lines_.size() > 4000) last_lines_.erase(0, last_lines_.size() - 4000);
-        cv_.notify_all();
-      }
-    }
-    ::close(fd);
-    std::lock_guard lock(mutex_);
-    ended_ = true;
-    cv_.notify_all();
-  }
-
-  fs::path log_;
-  pid_t pid_ = -1;
-  int code_ = 0;
-  std::thread reader_;
   std::mutex mutex_;
-  std::condition_variable cv_;
-  bool ready_ = false, ended_ = false;
+  std::ofstream log_;
   std::string last_lines_;
+  std::optional<launch::BackgroundSupervisor> supervisor_;  // last: stopped first
 };
 
 uint64_t new_goal_id() {
@@ -257,8 +195,8 @@ int run_accuracy(const AccuracyOptions& o) {
   std::string failure;
   int failure_code = kOk;
   {
-    DeploymentProcess launcher(deployment_path, domain, fs::path(o.out) / "launch.log");
-    std::cout << "accuracy: started armstack launch (pid " << launcher.pid() << ")" << std::endl;
+    DeploymentRun launcher(deployment, domain, fs::path(o.out) / "launch.log");
+    std::cout << "accuracy: started the deployment's processes" << std::endl;
     dds::Participant participant(dds::DomainOptions{domain, ""});
     dds::Writer<armstack_GoalPose> goals(participant, topics::name(robot.name(), topics::kGoal),
                                          dds::profile("command"));
@@ -380,8 +318,8 @@ int run_accuracy(const AccuracyOptions& o) {
       }
     }
     const int launch_code = launcher.stop();
-    std::cout << "accuracy: stopped the deployment (armstack launch exit code " << launch_code
-              << ")" << std::endl;
+    std::cout << "accuracy: stopped the deployment ("
+              << (launch_code == 0 ? "cleanly" : "not cleanly") << ")" << std::endl;
   }
   if (!failure.empty()) {
     std::cerr << "armstack accuracy: " << failure << "\n";

@@ -1,6 +1,7 @@
 // armstack log info|echo|export|recover: reading MCAP recordings.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -212,7 +213,8 @@ int run_echo(const std::string& file, const std::string& topic, bool json_out, u
   return status;
 }
 
-int run_export(const std::string& file, const std::string& topic, const std::string& out_path) {
+int run_export(const std::string& file, const std::string& topic, const std::string& out_path,
+               bool force) {
   const log::McapReader reader(file);
   const log::Channel* ch = find_topic(reader, topic);
   if (ch == nullptr) return no_topic(reader, topic);
@@ -231,6 +233,11 @@ int run_export(const std::string& file, const std::string& topic, const std::str
   for (size_t i = 0; i < columns.size(); ++i) index[columns[i]] = i;
   std::ofstream file_out;
   if (!out_path.empty()) {
+    if (std::filesystem::exists(out_path) && !force) {
+      std::cerr << "armstack log export: " << out_path
+                << " exists; give --force to replace it, or another -o\n";
+      return kFailure;
+    }
     file_out.open(out_path);
     if (!file_out) {
       std::cerr << "armstack log export: cannot write " << out_path << "\n";
@@ -259,11 +266,41 @@ int run_export(const std::string& file, const std::string& topic, const std::str
   return kOk;
 }
 
-int run_recover(const std::string& file, const std::string& out) {
-  const auto report = log::recover(file, out.empty() ? file : out);
+// Never loses the user's file: the recovered copy is written beside the
+// target first; in place, the original is kept as FILE.orig; a recovery that
+// keeps no message replaces nothing.
+int run_recover(const std::string& file, const std::string& out, bool force) {
+  namespace fs = std::filesystem;
+  const bool in_place = out.empty() || fs::weakly_canonical(out) == fs::weakly_canonical(file);
+  const std::string target = in_place ? file : out;
+  const std::string backup = file + ".orig";
+  if (!in_place && fs::exists(out) && !force) {
+    std::cerr << "armstack log recover: " << out
+              << " exists; give --force to replace it, or another -o\n";
+    return kFailure;
+  }
+  if (in_place && fs::exists(backup) && !force) {
+    std::cerr << "armstack log recover: " << backup
+              << " exists (an earlier recovery's original?); move it away or give --force to "
+                 "replace it\n";
+    return kFailure;
+  }
+  const std::string temporary = target + ".recovering";
+  const auto report = log::recover(file, temporary);
   std::cout << report.describe();
   if (!report.describe().ends_with("\n")) std::cout << "\n";
-  std::cout << "wrote " << (out.empty() ? file : out) << "\n";
+  if (report.messages_kept == 0) {
+    fs::remove(temporary);
+    std::cerr << "armstack log recover: no message of " << file
+              << " could be recovered; nothing written, " << file << " left as it was\n";
+    return kFailure;
+  }
+  if (in_place) {
+    fs::rename(file, backup);
+    std::cout << "kept the original as " << backup << "\n";
+  }
+  fs::rename(temporary, target);
+  std::cout << "wrote " << target << "\n";
   return kOk;
 }
 
@@ -277,6 +314,7 @@ Run add_log_command(CLI::App& app) {
     std::string out;
     bool json = false;
     bool csv = false;
+    bool force = false;
     uint64_t limit = 0;
   };
   auto o = std::make_shared<Options>();
@@ -293,9 +331,12 @@ Run add_log_command(CLI::App& app) {
   exp->add_option("--topic", o->topic, "DDS topic name")->required();
   exp->add_flag("--csv", o->csv, "CSV output (the only format)")->required();
   exp->add_option("-o,--output", o->out, "output file (default: stdout)");
+  exp->add_flag("--force", o->force, "replace the output file if it exists");
   auto* rec = app.add_subcommand("recover", "rebuild summary and indexes of a damaged file");
   rec->add_option("file", o->file, "MCAP file")->required();
-  rec->add_option("-o,--output", o->out, "output file (default: FILE, in place)");
+  rec->add_option("-o,--output", o->out,
+                  "output file (default: FILE, in place, the original kept as FILE.orig)");
+  rec->add_flag("--force", o->force, "replace an existing output file or FILE.orig");
   return [o, info, echo, exp, rec]() -> int {
     if (*info) return guarded("info", o->file, [&] { return run_info(o->file, o->json); });
     if (*echo) {
@@ -303,8 +344,10 @@ Run add_log_command(CLI::App& app) {
                      [&] { return run_echo(o->file, o->topic, o->json, o->limit); });
     }
     if (*exp)
-      return guarded("export", o->file, [&] { return run_export(o->file, o->topic, o->out); });
-    if (*rec) return guarded("recover", o->file, [&] { return run_recover(o->file, o->out); });
+      return guarded("export", o->file,
+                     [&] { return run_export(o->file, o->topic, o->out, o->force); });
+    if (*rec)
+      return guarded("recover", o->file, [&] { return run_recover(o->file, o->out, o->force); });
     return kFailure;
   };
 }

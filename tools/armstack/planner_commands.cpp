@@ -1,4 +1,5 @@
 // armstack goal / cancel / program: talking to the planner.
+#include <spdlog/fmt/fmt.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -135,8 +136,34 @@ class PlannerSession {
     dds::WaitSet waitset(*participant_);
     waitset.attach(statuses_.condition(), 1);
     std::optional<armstack_GoalStatus> final_status;
+    // The planner owns the goal: if it stops answering, nobody will end the
+    // goal (or the program), so say so instead of waiting out the timeout.
+    const auto stage_timeout = std::chrono::duration_cast<std::chrono::milliseconds>(
+        std::chrono::duration<double>(robot_ ? robot_->proto.watchdogs().stage_timeout_s() : 0.5));
+    auto planner_checks_from = Clock::now() + stage_timeout;
+    auto last_check = Clock::now();
     while (!final_status && Clock::now() < deadline) {
-      waitset.wait(100ms);
+      waitset.wait(20ms);
+      health_.update();
+      const auto now = Clock::now();
+      // After a stall of this process, the reports received meanwhile are queued still.
+      if (now - last_check > 200ms) planner_checks_from = now + stage_timeout;
+      last_check = now;
+      if (now >= planner_checks_from && health_.silent_joints("planner", 1, stage_timeout) != 0) {
+        armstack_GoalStatus lost{};
+        lost.goal_id = id;
+        lost.state = armstack_GOAL_ABORTED;
+        lost.reason = armstack_REASON_STAGE_LOST;
+        const std::string text = fmt::format(
+            "the planner stopped answering (no health report for {:.2f} s); the goal's end "
+            "is unknown",
+            std::chrono::duration<double>(stage_timeout).count());
+        std::snprintf(lost.stage, sizeof lost.stage, "%s", "armstack");
+        std::snprintf(lost.text, sizeof lost.text, "%s", text.c_str());
+        say("goal " + std::to_string(id) + ": aborted (armstack) reason stage_lost: " + text);
+        final_status = lost;
+        break;
+      }
       statuses_.take_each([&](const armstack_GoalStatus& s, const dds_sample_info_t&) {
         if (s.goal_id != id || final_status) return;
         const bool progress_only = s.state == armstack_GOAL_EXECUTING && s.progress > 0 &&

@@ -1,4 +1,5 @@
 // armstack record: every matching DDS topic of a domain into an MCAP file.
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -44,6 +45,7 @@ Run add_record_command(CLI::App& app) {
     double split_size_mb = 0;
     double split_duration = 0;
     bool quiet = false;
+    bool force = false;
   };
   auto o = std::make_shared<Options>();
   if (const char* env = std::getenv("ARMSTACK_DOMAIN")) {
@@ -67,12 +69,21 @@ Run add_record_command(CLI::App& app) {
   app.add_option("--split-duration", o->split_duration, "start a new file every S seconds")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", o->quiet, "print only the summary at exit");
+  app.add_flag("--force", o->force,
+               "replace the output file if it exists (a split never replaces: it numbers on)");
   return [o]() -> int {
     runtime::StopSource stop;
     // Before the participant: Cyclone's threads inherit the blocked signals.
     runtime::SignalStopper signals(stop);
     recording::RecorderOptions ro;
     ro.output = o->output;
+    ro.overwrite = o->force;
+    const bool split = o->split_size_mb > 0 || o->split_duration > 0;
+    if (!split && !o->force && std::filesystem::exists(o->output)) {
+      std::cerr << "armstack record: " << o->output
+                << " exists; give --force to replace it, or another -o\n";
+      return kFailure;
+    }
     ro.include = o->topics;
     ro.exclude = o->exclude;
     ro.split_size_bytes = static_cast<uint64_t>(o->split_size_mb * 1e6);

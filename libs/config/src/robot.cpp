@@ -192,7 +192,8 @@ void validate(const RobotConfig& robot, const SourceMap& map) {
     }
   }
   for (const auto& [field, value] : {std::pair{"state_timeout_s", r.watchdogs().state_timeout_s()},
-                                     {"command_timeout_s", r.watchdogs().command_timeout_s()}}) {
+                                     {"command_timeout_s", r.watchdogs().command_timeout_s()},
+                                     {"stage_timeout_s", r.watchdogs().stage_timeout_s()}}) {
     if (!(value > 0.002) || !(value < 10.0)) {
       problems.add(map.nested(r, "watchdogs").where(r.watchdogs(), field),
                    std::string("watchdogs.") + field + " must be in (0.002, 10) s");

@@ -126,6 +126,7 @@ Qos::Qos(const QosProfile& p, EndpointKind kind) : qos_(dds_create_qos()) {
     if (p.liveliness_lease) {
       dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, to_dds(*p.liveliness_lease));
     }
+    if (!p.user_data.empty()) dds_qset_userdata(qos_, p.user_data.data(), p.user_data.size());
   }
 }
 

@@ -21,6 +21,21 @@ void validate_topic_name(const std::string& name) {
   }
 }
 
+std::optional<std::string> matched_writer_user_data(dds_entity_t reader,
+                                                    dds_instance_handle_t writer) {
+  dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader, writer);
+  if (endpoint == nullptr) return std::nullopt;
+  void* data = nullptr;
+  size_t size = 0;
+  std::string out;
+  if (endpoint->qos != nullptr && dds_qget_userdata(endpoint->qos, &data, &size) && data) {
+    out.assign(static_cast<const char*>(data), size);
+  }
+  dds_free(data);
+  dds_builtintopic_free_endpoint(endpoint);
+  return out;
+}
+
 uint32_t publication_matched(dds_entity_t writer) {
   dds_publication_matched_status_t status;
   check(dds_get_publication_matched_status(writer, &status), "get publication matched status");

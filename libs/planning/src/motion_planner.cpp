@@ -17,6 +17,12 @@ using kinematics::Error;
 using kinematics::ErrorCode;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// A coordinate in a message: 4 decimals in the workspace's range, and
+// compact far outside it (1e308 prints as 1e+308, not 309 digits).
+std::string readable(double v) {
+  return std::abs(v) < 1e6 ? fmt::format("{:.4f}", v) : fmt::format("{:.6g}", v);
+}
+
 // Quintic law peaks per unit distance: max sd = 15/(8T), max sdd = 10/(sqrt(3) T^2).
 constexpr double kQuinticPeakVelocity = 15.0 / 8.0;
 const double kQuinticPeakAcceleration = 10.0 / std::sqrt(3.0);
@@ -241,8 +247,9 @@ kinematics::Expected<PlannedMotion> MotionPlanner::sample(const MotionRequest& r
       const auto solution = kinematics_->inverse(c, q);
       if (!solution) {
         Error e = solution.error();
-        e.message = fmt::format("path point at t = {:.3f} s ({:.4f}, {:.4f}, {:.4f}) m: {}", t,
-                                c.position.x(), c.position.y(), c.position.z(), e.message);
+        e.message = fmt::format("path point at t = {:.3f} s ({}, {}, {}) m: {}", t,
+                                readable(c.position.x()), readable(c.position.y()),
+                                readable(c.position.z()), e.message);
         return e;
       }
       q = solution->position;
@@ -344,8 +351,8 @@ kinematics::Expected<PlannedMotion> MotionPlanner::plan(const MotionRequest& req
   const auto goal_joints = kinematics_->inverse(at_goal, req.start.q);
   if (!goal_joints) {
     Error e = goal_joints.error();
-    e.message = fmt::format("goal ({:.4f}, {:.4f}, {:.4f}) m: {}", req.target.x(), req.target.y(),
-                            req.target.z(), e.message);
+    e.message = fmt::format("goal ({}, {}, {}) m: {}", readable(req.target.x()),
+                            readable(req.target.y()), readable(req.target.z()), e.message);
     return e;
   }
   const Eigen::VectorXd q_target = goal_joints->position;

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <ctime>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -119,6 +120,7 @@ struct Recorder::Impl {
   // Writer thread state (files guarded by files_mutex for files()).
   mutable std::mutex files_mutex;
   std::vector<std::string> file_names;
+  unsigned next_split_index = 1;
   log::McapWriter writer;
   bool writer_failed = false;
   std::vector<uint16_t> channel_ids;  // per topic index, in the current file; 0 = not yet
@@ -131,8 +133,21 @@ struct Recorder::Impl {
   std::string next_file_name() {
     const bool split = options.split_size_bytes > 0 || options.split_duration.count() > 0;
     std::lock_guard lock(files_mutex);
-    return split ? split_file_name(options.output, static_cast<unsigned>(file_names.size() + 1))
-                 : options.output;
+    if (!split) {
+      if (!options.overwrite && std::filesystem::exists(options.output)) {
+        throw log::LogError(options.output +
+                            " exists: choose another name (or allow replacing it)");
+      }
+      return options.output;
+    }
+    // Numbered on from the last file written, past any that exist (a
+    // restarted recorder continues the series instead of replacing it).
+    unsigned index = next_split_index;
+    while (!options.overwrite && std::filesystem::exists(split_file_name(options.output, index))) {
+      ++index;
+    }
+    next_split_index = index + 1;
+    return split_file_name(options.output, index);
   }
 
   void open_file() {

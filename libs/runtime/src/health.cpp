@@ -170,6 +170,19 @@ size_t HealthMonitor::ready_count(const std::string& service,
   return n;
 }
 
+uint32_t HealthMonitor::silent_joints(const std::string& service, size_t joint_count,
+                                      std::chrono::milliseconds max_age) const {
+  const auto now = std::chrono::steady_clock::now();
+  const uint32_t all = joint_count >= 32 ? ~0u : (1u << joint_count) - 1u;
+  uint32_t served = 0;
+  for (const auto& [key, e] : entries_) {
+    if (e.service != service || e.state == ServiceState::stopping || now - e.received > max_age)
+      continue;
+    served |= e.joint_mask == 0 ? all : e.joint_mask;
+  }
+  return all & ~served;
+}
+
 bool HealthMonitor::ready_for_all_joints(const std::string& service, size_t joint_count,
                                          std::chrono::milliseconds max_age) const {
   const auto now = std::chrono::steady_clock::now();

@@ -48,6 +48,8 @@ std::string_view to_string(armstack_ReasonCode reason) {
       return "bad_program";
     case armstack_REASON_INTERNAL:
       return "internal";
+    case armstack_REASON_STAGE_LOST:
+      return "stage_lost";
   }
   return "unknown";
 }

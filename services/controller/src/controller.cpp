@@ -153,6 +153,7 @@ void Controller::take_trajectories(Clock::time_point now) {
       }
       pending_ = ActiveGoal{t.goal_id, std::move(trajectory),  start, 0, std::nullopt,
                             0.0,       info.publication_handle};
+      (void)stage_of(info.publication_handle);
     } catch (const std::invalid_argument& e) {
       status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
                       std::string("bad joint trajectory: ") + e.what());
@@ -341,25 +342,47 @@ void Controller::brake(int64_t tick_ns) {
   }
 }
 
+const std::string& Controller::stage_of(dds_instance_handle_t writer) {
+  auto it = source_stages_.find(writer);
+  if (it == source_stages_.end() || it->second.empty()) {
+    auto stage = dds::matched_writer_user_data(trajectories_.handle(), writer);
+    it = source_stages_.insert_or_assign(writer, stage.value_or("")).first;
+  }
+  return it->second;
+}
+
 void Controller::on_liveliness(const dds_liveliness_changed_status_t& status) {
   const std::lock_guard lock(mutex_);
+  // Named while the writer is still matched: a gone one cannot be asked.
+  (void)stage_of(status.last_publication_handle);
   if (status.alive_count_change < 0) lost_sources_.insert(status.last_publication_handle);
   if (status.alive_count_change > 0) lost_sources_.erase(status.last_publication_handle);
 }
 
 void Controller::check_trajectory_source() {
-  // If the active goal's source is not alive now, nobody can stop or
-  // replace the goal any more: hold. (One that lost its liveliness for a
-  // moment, as when this process was stopped past the lease, is alive
-  // again and in no way gone.)
-  if (!goal_ || !lost_sources_.contains(goal_->source)) return;
+  // If the active goal's source, or the planner, is not alive now, nobody
+  // can stop or replace the goal any more: hold. (One that lost its
+  // liveliness for a moment, as when this process was stopped past the
+  // lease, is alive again and in no way gone.)
+  if (!goal_) return;
+  std::string lost;
+  for (const dds_instance_handle_t writer : lost_sources_) {
+    const std::string& stage = stage_of(writer);
+    if (writer != goal_->source && stage != "planner") continue;
+    lost = stage == "ik"        ? "the ik service"
+           : stage == "planner" ? "the planner"
+                                : "the trajectory's source";
+    break;
+  }
+  if (lost.empty()) return;
   goal_->trajectory.evaluate(seconds(Clock::now() - goal_->start), reference_);
   for (uint32_t j : joints_) hold_[j] = reference_.position[j];
   const uint64_t id = goal_->id;
   goal_.reset();
-  status_.publish(id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
-                  "the trajectory's source (planner or ik) is gone: holding position");
-  log_->warn("goal {}: trajectory source lost, holding position", id);
+  status_.publish(
+      id, armstack_GOAL_ABORTED, armstack_REASON_STAGE_LOST,
+      lost + " stopped answering (its trajectory writer lost liveliness): holding position");
+  log_->warn("goal {}: {} stopped answering, holding position", id, lost);
 }
 
 bool Controller::check_lost(Clock::time_point now) {
@@ -370,8 +393,10 @@ bool Controller::check_lost(Clock::time_point now) {
     const auto frozen_ms = std::chrono::duration<double, std::milli>(now - *last_step_).count();
     log_->warn("control loop frozen for {:.0f} ms (watchdog {} ms): holding where the arm is",
                frozen_ms, frozen_limit_.count() / 1'000'000);
-    lose_control(armstack_REASON_TIMEOUT,
-                 fmt::format("control loop frozen for {:.0f} ms", frozen_ms));
+    lose_control(armstack_REASON_STAGE_LOST,
+                 fmt::format("the controller was frozen for {:.0f} ms (watchdog {} ms): holding "
+                             "where the arm is",
+                             frozen_ms, frozen_limit_.count() / 1'000'000));
     return true;
   }
   if (!goal_) return false;
@@ -430,7 +455,10 @@ void Controller::run(const runtime::StopSource& stop) {
       // The watchdog: without feedback nothing can be controlled; brake now
       // rather than leave it to the drivers' own command timeout.
       braking_ = true;
-      lose_control(armstack_REASON_NOT_READY, "joint states stopped arriving: joints braked");
+      lose_control(armstack_REASON_STAGE_LOST,
+                   fmt::format("the motor driver stopped answering (no joint states for {} ms): "
+                               "joints braked",
+                               state_timeout_.count() / 1'000'000));
     }
     if (!fresh) {
       if (braking_) brake(tick_ns);

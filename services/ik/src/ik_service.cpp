@@ -17,8 +17,9 @@ IkService::IkService(const runtime::ServiceContext& context)
       participant_(context.participant),
       cartesian_(context.participant, topics::name(robot_.name(), topics::kCartesianTrajectory),
                  dds::profile("trajectory")),
+      // Named, so a controller that loses this writer can say which stage it was.
       joint_(context.participant, topics::name(robot_.name(), topics::kJointTrajectory),
-             dds::profile("trajectory")),
+             dds::with_user_data(dds::profile("trajectory"), "ik")),
       requests_(context.participant, topics::name(robot_.name(), topics::kIkRequest),
                 dds::profile("request")),
       replies_(context.participant, topics::name(robot_.name(), topics::kIkReply),

@@ -21,8 +21,17 @@ void Logger::run(const runtime::StopSource& stop) {
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
   recording::RecorderOptions ro;
-  ro.output =
-      (std::filesystem::path(options_.record_dir) / (robot_ + "_" + stamp + ".mcap")).string();
+  // A logger restarted within the same second must not replace its
+  // predecessor's file: number on. (A split numbers on by itself.)
+  const auto name = [&](int n) {
+    const std::string suffix = n == 1 ? "" : "-" + std::to_string(n);
+    return (std::filesystem::path(options_.record_dir) / (robot_ + "_" + stamp + suffix + ".mcap"))
+        .string();
+  };
+  const bool split = options_.split_size_mb > 0 || options_.split_duration_s > 0;
+  int n = 1;
+  while (!split && std::filesystem::exists(name(n))) ++n;
+  ro.output = name(n);
   ro.include = options_.topics.empty() ? robot_ + "/.*" : options_.topics;
   ro.exclude = options_.exclude;
   ro.split_size_bytes = static_cast<uint64_t>(options_.split_size_mb * 1e6);

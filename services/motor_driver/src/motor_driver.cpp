@@ -9,6 +9,18 @@
 
 namespace armstack::services {
 
+namespace {
+// Keep-last 64 per joint, not the profile's 1: with one sample per joint, a
+// second writer's flood would displace the controller's commands before a
+// tick takes them (and brake the arm); with 64, a flood of up to 64
+// commands per joint and tick leaves the controller's among them.
+dds::QosProfile command_reader_profile() {
+  dds::QosProfile p = dds::profile("control");
+  p.history_depth = 64;
+  return p;
+}
+}  // namespace
+
 namespace topics = runtime::topics;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
@@ -17,7 +29,7 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
     : robot_(context.robot),
       log_(context.log),
       commands_(context.participant, topics::name(robot_.name(), topics::kMotorCommand),
-                dds::profile("control")),
+                command_reader_profile()),
       states_(context.participant, topics::name(robot_.name(), topics::kJointState),
               dds::profile("state")),
       slot_of_joint_(robot_.joint_count(), -1),
@@ -65,17 +77,37 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
 }
 
 void MotorDriver::take_commands() {
-  commands_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {
+  commands_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t& info) {
     // The clocks are read once the command is here: one read before the
     // take could precede a command sent during a stall in between.
     const auto now = Clock::now();
     const int64_t now_ns = dds_time();
-    if (c.joint >= slot_of_joint_.size() || slot_of_joint_[c.joint] < 0) return;
-    if (!std::isfinite(c.torque_nm)) {
-      log_->warn("joint {}: non-finite torque command ignored", c.joint);
+    if (c.joint >= robot_.joint_count()) {
+      unknown_joint_.warn(*log_, fmt::format("a command for joint {} refused: the robot has {} "
+                                             "joints",
+                                             c.joint, robot_.joint_count()));
+      return;
+    }
+    if (slot_of_joint_[c.joint] < 0) return;  // another driver's joint
+    if (!c.brake && !std::isfinite(c.torque_nm)) {
+      non_finite_.warn(*log_,
+                       fmt::format("joint {}: a non-finite torque command refused", c.joint));
       return;
     }
     Joint& joint = joints_[static_cast<size_t>(slot_of_joint_[c.joint])];
+    if (joint.source != info.publication_handle) {
+      const bool active = joint.source != 0 && now - joint.source_heard < command_timeout_;
+      if (active) {
+        second_source_.warn(
+            *log_, fmt::format("joint {}: commands from a second writer refused (the joint's "
+                               "controller is active; is another controller running?)",
+                               c.joint));
+        return;
+      }
+      if (joint.source != 0) log_->info("joint {}: a new controller commands it", c.joint);
+      joint.source = info.publication_handle;
+    }
+    joint.source_heard = now;
     joint.torque_command = c.brake ? 0.0 : c.torque_nm;
     // The watchdog counts from when the command was sent (its stamp): one
     // that waited while this driver was descheduled is as old as it is. A
@@ -298,6 +330,11 @@ void MotorDriver::run(const runtime::StopSource& stop) {
   if (dropped_ > Clock::duration::zero()) {
     log_->warn("simulated time dropped because the host was too slow: {:.1f} ms",
                std::chrono::duration<double, std::milli>(dropped_).count());
+  }
+  const uint64_t refused = unknown_joint_.total() + non_finite_.total() + second_source_.total();
+  if (refused > 0) {
+    log_->warn("commands refused: {} for unknown joints, {} non-finite, {} from a second writer",
+               unknown_joint_.total(), non_finite_.total(), second_source_.total());
   }
 }
 

@@ -65,13 +65,16 @@ Planner::Planner(const runtime::ServiceContext& context)
                       dds::profile("state")),
       cartesian_(context.participant, topics::name(robot_.name(), topics::kCartesianTrajectory),
                  dds::profile("trajectory")),
+      // Named, so a controller that loses this writer can say which stage it was.
       joint_(context.participant, topics::name(robot_.name(), topics::kJointTrajectory),
-             dds::profile("trajectory")),
+             dds::with_user_data(dds::profile("trajectory"), "planner")),
       gripper_commands_(context.participant, topics::name(robot_.name(), topics::kGripperCommand),
                         dds::profile("command")),
       status_(context.participant, robot_.name(), "planner"),
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
-      downstream_(context.participant, robot_.name()) {
+      downstream_(context.participant, robot_.name()),
+      stage_timeout_(std::chrono::duration_cast<std::chrono::milliseconds>(
+          std::chrono::duration<double>(robot_.proto.watchdogs().stage_timeout_s()))) {
   const auto& p = robot_.proto.planner();
   log_->info(
       "planner for {}: LIN and PTP moves, speed <= {} m/s, acceleration <= {} m/s^2, "
@@ -99,11 +102,12 @@ void Planner::update_health() {
     why = "waiting for joint states of all joints (motor drivers running?)";
   } else if (cartesian_.matched() == 0) {
     why = "waiting for an ik service to subscribe to " + cartesian_.topic_name();
-  } else if (!downstream_.ready("ik")) {
+  } else if (!downstream_.ready("ik", stage_timeout_)) {
     why = "waiting for the ik service to report ready";
   } else if (joint_.matched() == 0) {
     why = "waiting for a controller to subscribe to " + joint_.topic_name();
-  } else if (!downstream_.ready_for_all_joints("controller", robot_.joint_count())) {
+  } else if (!downstream_.ready_for_all_joints("controller", robot_.joint_count(),
+                                               stage_timeout_)) {
     why = "waiting for controllers of every joint to report ready";
   }
   health_.report_readiness(why, *log_);
@@ -144,7 +148,58 @@ void Planner::run(const runtime::StopSource& stop) {
       guarded(p.program_id, "program", [&] { on_program(p); });
     });
     check_program_timers();
+    check_stages();
   }
+}
+
+std::string Planner::lost_stage() const {
+  const size_t n = robot_.joint_count();
+  const auto silence = fmt::format("no health report for {:.2f} s",
+                                   std::chrono::duration<double>(stage_timeout_).count());
+  const auto joints = [&](uint32_t mask) {
+    std::string list;
+    for (size_t j = 0; j < n; ++j) {
+      if (mask & (1u << j)) list += (list.empty() ? "" : ", ") + std::to_string(j);
+    }
+    return list;
+  };
+  for (const char* stage : {"controller", "motor_driver"}) {
+    const uint32_t silent = downstream_.silent_joints(stage, n, stage_timeout_);
+    if (silent == 0) continue;
+    const std::string who = std::string(stage) == "controller" ? "controller" : "motor driver";
+    return silent == (n >= 32 ? ~0u : (1u << n) - 1u)
+               ? fmt::format("the {} stopped answering ({})", who, silence)
+               : fmt::format("the {} of joint {} stopped answering ({})", who, joints(silent),
+                             silence);
+  }
+  if (active_ && active_->via_ik && downstream_.silent_joints("ik", n, stage_timeout_) != 0) {
+    return fmt::format("the ik service stopped answering ({})", silence);
+  }
+  if (program_ && program_->steps[program_->index].type == armstack_STEP_GRIPPER &&
+      downstream_.silent_joints("gripper", n, stage_timeout_) != 0) {
+    return fmt::format("the gripper stopped answering ({})", silence);
+  }
+  return {};
+}
+
+void Planner::check_stages() {
+  const auto now = Clock::now();
+  // A loop iteration this late means this process stalled: what the stages
+  // reported meanwhile may still be queued, so give them a stage timeout.
+  if (last_check_ && now - *last_check_ > 200ms) stage_checks_from_ = now + stage_timeout_;
+  last_check_ = now;
+  if ((!active_ && !program_) || now < stage_checks_from_) return;
+  const std::string lost = lost_stage();
+  if (lost.empty()) return;
+  if (active_ && active_->is_stop && !program_) {
+    // A stop that cannot be tracked any more: the drivers brake by themselves.
+    log_->warn("controlled stop {}: {}", active_->id, lost);
+    active_.reset();
+    return;
+  }
+  log_->warn("{}: ending {} {}", lost, program_ ? "program" : "goal",
+             program_ ? program_->id : active_->id);
+  stop_active(armstack_REASON_STAGE_LOST, lost);
 }
 
 void Planner::reject(uint64_t id, armstack_ReasonCode reason, const std::string& text) {
@@ -221,7 +276,12 @@ void Planner::publish(const MoveRequest& move, const planning::PlannedMotion& pl
   std::vector<double> times = plan.times;
   // Validate before anything is published (throws on a bad plan).
   trajectory::SampledTrajectory joints(times, plan.q, plan.qd, plan.qdd);
-  active_ = ActivePlan{move.id, std::move(joints), start_time_ns != 0 ? start_time_ns : dds_time()};
+  active_ = ActivePlan{move.id,
+                       std::move(joints),
+                       start_time_ns != 0 ? start_time_ns : dds_time(),
+                       0,
+                       plan.motion == planning::Motion::lin,
+                       move.is_stop};
   ++plan_seq_;
   if (plan.motion == planning::Motion::lin) {
     std::vector<armstack_CartesianPoint> points(times.size());
@@ -281,22 +341,36 @@ void Planner::on_cancel(const armstack_CancelRequest& cancel) {
     log_->info("cancel of goal {}: nothing active to stop", cancel.goal_id);
     return;
   }
+  stop_active(armstack_REASON_CANCELED, "canceled");
+}
+
+void Planner::stop_active(armstack_ReasonCode reason, const std::string& why) {
+  const uint64_t target = program_ ? program_->id : (active_ ? active_->id : 0);
+  if (target == 0) return;
+  const std::string summary = publish_stop(target);
+  const std::string text = why + summary;
+  if (program_) {
+    end_program(armstack_GOAL_ABORTED, reason, text);
+  } else {
+    status_.publish(target, armstack_GOAL_ABORTED, reason, text);
+  }
+  log_->info("goal {} {}", target, text);
+}
+
+std::string Planner::publish_stop(uint64_t target) {
   int64_t start_time_ns = 0;
   const planning::StartState start = start_state(start_time_ns);
   const auto stop = planner_.plan_stop(start);
-  const std::string text = stop ? "canceled: " + stop->summary
-                                : "canceled, but no stop could be planned: " + stop.error().message;
-  if (program_) {
-    end_program(armstack_GOAL_ABORTED, armstack_REASON_CANCELED, text);
-  } else {
-    status_.publish(target, armstack_GOAL_ABORTED, armstack_REASON_CANCELED, text);
+  if (!stop) {
+    active_.reset();
+    return ", but no stop could be planned: " + stop.error().message;
   }
-  log_->info("goal {} {}", target, text);
-  if (!stop) return;
   MoveRequest move;
   move.id = target ^ 0x5707000000000ULL;  // the stop is a motion of its own
   move.motion = planning::Motion::ptp;
+  move.is_stop = true;
   publish(move, *stop, start, start_time_ns);
+  return ": " + stop->summary;
 }
 
 void Planner::on_status(const armstack_GoalStatus& s) {
@@ -319,7 +393,16 @@ void Planner::on_status(const armstack_GoalStatus& s) {
     status_.publish(s.goal_id, armstack_GOAL_SUCCEEDED, armstack_REASON_NONE,
                     std::string("every joint settled: ") + s.text, 1.0);
   }
-  if (plan_done || plan_failed) active_.reset();
+  // One joint's controller (of several) gave up on the move: the others
+  // would go on tracking it alone, off the path. Stop them.
+  const bool others_running = plan_failed && !active_->is_stop && s.joint_mask != 0 &&
+                              !covers_all(s.joint_mask, robot_.joint_count());
+  if (others_running) {
+    log_->warn("goal {}: the controller of joints {:#x} ended it ({}); stopping the other joints{}",
+               s.goal_id, s.joint_mask, to_string(s.state), publish_stop(s.goal_id));
+  } else if (plan_done || plan_failed) {
+    active_.reset();
+  }
   if (!program_ || s.goal_id != program_->step_goal) return;
   if (plan_done) {
     ++program_->index;

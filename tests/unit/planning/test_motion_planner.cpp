@@ -147,6 +147,16 @@ TEST_F(Arm3RPlanning, UnreachableAndOutOfWorkspacePathsAreRefusedBeforeMotion) {
   EXPECT_EQ(planner_.plan(r).error().code, kinematics::ErrorCode::invalid_input);
 }
 
+TEST_F(Arm3RPlanning, AHugeCoordinateStaysReadableInTheError) {
+  MotionRequest r;
+  r.start = StartState::at_rest(home_);
+  r.target = {1e308, 0.0, 0.4};
+  const auto m = planner_.plan(r);
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("1e+308"), std::string::npos) << m.error().message;
+  EXPECT_LT(m.error().message.size(), 200u) << m.error().message;
+}
+
 TEST_F(Arm3RPlanning, PreemptionStartsFromTheMovingReferenceContinuously) {
   MotionRequest first;
   first.start = StartState::at_rest(home_);

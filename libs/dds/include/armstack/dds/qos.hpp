@@ -23,6 +23,9 @@ struct QosProfile {
   // Keep-all instead (history_depth ignored): none of the stack's profiles,
   // never in a control loop; replay re-creates a recorded keep-all writer.
   bool keep_all = false;
+  // Writers only: USER_DATA, which a matched reader sees with the writer
+  // (the stack puts the writing stage's name there, e.g. "planner").
+  std::string user_data;
 };
 
 // The stack's profiles (DESIGN.md "Topics and QoS"):
@@ -34,6 +37,11 @@ struct QosProfile {
 //   health       service health             best-effort, keep-last 1, liveliness 1 s
 //   request      ik request/reply           reliable, keep-last 16
 const QosProfile& profile(std::string_view name);
+// A profile's copy whose writers carry `user_data` (e.g. the stage's name).
+inline QosProfile with_user_data(QosProfile p, std::string user_data) {
+  p.user_data = std::move(user_data);
+  return p;
+}
 const std::vector<QosProfile>& profiles();
 
 // Overrides one profile for this process, from "NAME:key=value,key=value"

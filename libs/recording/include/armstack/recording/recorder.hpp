@@ -30,10 +30,13 @@
 namespace armstack::recording {
 
 struct RecorderOptions {
-  std::string output;             // file; with splitting, the base of name_0001.mcap, ...
-  std::string include;            // regex on topic names; empty = all
-  std::string exclude;            // regex; empty = none
-  uint64_t split_size_bytes = 0;  // 0: no split by size
+  std::string output;  // file; with splitting, the base of name_0001.mcap, ...
+  // An existing output file is an error (LogError) unless this is set; a
+  // split never replaces files: it numbers on past the existing ones.
+  bool overwrite = false;
+  std::string include;                            // regex on topic names; empty = all
+  std::string exclude;                            // regex; empty = none
+  uint64_t split_size_bytes = 0;                  // 0: no split by size
   std::chrono::nanoseconds split_duration{0};     // 0: no split by time
   std::chrono::milliseconds flush_interval{500};  // a quiet chunk is finished this often
   uint64_t queue_max_bytes = uint64_t{256} << 20;

@@ -56,6 +56,11 @@ class HealthMonitor {
   [[nodiscard]] bool ready_for_all_joints(
       const std::string& service, size_t joint_count,
       std::chrono::milliseconds max_age = std::chrono::milliseconds(1000)) const;
+  // Joints 0..count-1 that no instance of `service` heard within `max_age`
+  // serves (any state but stopping): a bit per joint, 0 when all are served.
+  // A service that serves no joints (planner, ik) answers for all of them.
+  [[nodiscard]] uint32_t silent_joints(const std::string& service, size_t joint_count,
+                                       std::chrono::milliseconds max_age) const;
   [[nodiscard]] const std::map<std::pair<std::string, uint32_t>, Entry>& entries() const {
     return entries_;
   }

@@ -3,6 +3,7 @@
 // per joint (independent joint control), motor commands out, goal status
 // (executing / succeeded / aborted / preempted) from here.
 #include <chrono>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -86,6 +87,9 @@ class Controller final : public runtime::Service {
   std::optional<ActiveGoal> goal_;
   std::optional<ActiveGoal> pending_;             // received, waiting for its start time
   std::set<dds_instance_handle_t> lost_sources_;  // trajectory writers not alive now
+  // The stage ("planner", "ik") of each trajectory writer seen, from its USER_DATA.
+  std::map<dds_instance_handle_t, std::string> source_stages_;
+  const std::string& stage_of(dds_instance_handle_t writer);
   uint64_t newest_plan_ = 0;                 // plans with a lower plan_seq arrived late: dropped
   trajectory::JointSample reference_;        // at the command's instant
   trajectory::JointSample state_reference_;  // at a joint state's instant

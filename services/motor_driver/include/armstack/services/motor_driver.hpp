@@ -18,6 +18,12 @@
 // simulate in real time the lag stops shrinking, and beyond kMaxLag the time
 // is dropped (logged).
 //
+// One command source per joint: commands from a second writer (another
+// controller, a stray or hostile participant) are refused while the joint's
+// controller is active, counted and logged, never mixed in; a writer takes
+// over once the previous one has been silent for the command timeout (a
+// restarted controller).
+//
 // The arm's rigid-body load (robot config `load { … }`):
 // - a driver serving every joint integrates the coupled arm exactly
 //   (plant::ArmPlant: M(q) couples the joints);
@@ -36,6 +42,7 @@
 #include "armstack/dds/topic.hpp"
 #include "armstack/plant/arm_plant.hpp"
 #include "armstack/runtime/service.hpp"
+#include "armstack/runtime/throttled_log.hpp"
 #include "armstack/services/joint_state_cache.hpp"
 
 namespace armstack::services {
@@ -56,6 +63,10 @@ class MotorDriver final : public runtime::Service {
     double torque_command = 0;
     Clock::time_point command_received{};  // {} = brake commanded
     bool braked = true;
+    // The controller commanding this joint (its writer) and when it last
+    // did: commands from another writer are refused while it is active.
+    dds_instance_handle_t source = 0;
+    Clock::time_point source_heard{};
   };
 
   void take_commands();
@@ -96,6 +107,8 @@ class MotorDriver final : public runtime::Service {
   Eigen::VectorXd command_, q_, qd_, held_, qdd_others_, others_q_;
   bool load_error_logged_ = false;
   bool clock_warning_logged_ = false;
+  // Refused commands, each kind logged at most once a second.
+  runtime::ThrottledLog unknown_joint_, non_finite_, second_source_;
 };
 
 }  // namespace armstack::services

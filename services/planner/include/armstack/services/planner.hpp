@@ -32,6 +32,8 @@ class Planner final : public runtime::Service {
     // reported it; until then, provisionally, the time it was published.
     int64_t start_wall_ns = 0;
     uint32_t settled_joints = 0;  // joints whose controller reported success
+    bool via_ik = false;          // a LIN move: the ik service computes its joints
+    bool is_stop = false;         // a controlled stop (after a cancel or a lost stage)
   };
   struct MoveRequest {
     uint64_t id = 0;
@@ -41,6 +43,7 @@ class Planner final : public runtime::Service {
     planning::Law law = planning::Law::quintic;
     double duration = 0;
     planning::OnLimit on_limit = planning::OnLimit::stretch;
+    bool is_stop = false;
   };
   struct ProgramRun {
     uint64_t id = 0;
@@ -54,6 +57,21 @@ class Planner final : public runtime::Service {
   void update_health();
   void on_goal(const armstack_GoalPose& goal);
   void on_cancel(const armstack_CancelRequest& cancel);
+  // Ends the active goal or program as aborted with `reason` and `why`, and
+  // brings the arm to a controlled stop from the reference it follows (what
+  // the controllers still running execute).
+  void stop_active(armstack_ReasonCode reason, const std::string& why);
+  // Plans a controlled stop from the reference the controllers follow and
+  // publishes it (the active plan becomes the stop); ": <summary>", or why
+  // no stop could be planned.
+  std::string publish_stop(uint64_t target);
+  // Supervision: a stage the active goal or program depends on (controllers
+  // and drivers of every joint, the ik for a LIN move, the gripper during a
+  // gripper step) that sent no health report for the stage timeout has
+  // stopped answering: stop_active() naming it.
+  void check_stages();
+  // What stopped answering, as a sentence; empty when every stage answers.
+  [[nodiscard]] std::string lost_stage() const;
   void on_program(const armstack_Program& program);
   void on_status(const armstack_GoalStatus& status);
   void on_gripper(const armstack_GripperState& state);
@@ -98,6 +116,11 @@ class Planner final : public runtime::Service {
   // above its predecessor.
   uint64_t plan_seq_ = static_cast<uint64_t>(dds_time() / 1000);
   std::optional<ProgramRun> program_;
+  std::chrono::milliseconds stage_timeout_;
+  // After a stall of this process the reports that arrived meanwhile are
+  // still queued: stages are judged again only from this instant.
+  std::chrono::steady_clock::time_point stage_checks_from_{};
+  std::optional<std::chrono::steady_clock::time_point> last_check_;
 };
 
 }  // namespace armstack::services

@@ -1,0 +1,3 @@
+armstack_add_library(NAME launch
+  SOURCES src/supervisor.cpp
+  DEPS armstack::config armstack::dds armstack::runtime)

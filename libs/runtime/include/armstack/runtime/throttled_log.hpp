@@ -1,0 +1,44 @@
+#pragma once
+// Rejected input from the bus (a flood, a hostile or broken peer) is counted
+// and logged at most once per interval, the line saying how many there were:
+// a flood costs a counter, not a log line per sample.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace armstack::runtime {
+
+class ThrottledLog {
+ public:
+  explicit ThrottledLog(std::chrono::milliseconds interval = std::chrono::milliseconds(1000))
+      : interval_(interval) {}
+
+  // Counts one rejection; logs `what` (with the count since the last line)
+  // when the interval has passed since the last line.
+  void warn(spdlog::logger& log, const std::string& what) {
+    ++total_;
+    ++since_last_;
+    const auto now = std::chrono::steady_clock::now();
+    if (logged_ && now - last_ < interval_) return;
+    if (since_last_ == 1) {
+      log.warn("{}", what);
+    } else {
+      log.warn("{} ({} such since the last report, {} in all)", what, since_last_, total_);
+    }
+    logged_ = true;
+    last_ = now;
+    since_last_ = 0;
+  }
+  [[nodiscard]] uint64_t total() const { return total_; }
+
+ private:
+  std::chrono::milliseconds interval_;
+  std::chrono::steady_clock::time_point last_{};
+  bool logged_ = false;
+  uint64_t total_ = 0;
+  uint64_t since_last_ = 0;
+};
+
+}  // namespace armstack::runtime
