@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
         r.final_state.empty() ? Json() : Json(r.final_state + "/" + r.final_reason);
     row["final_text"] = r.final_text;
     row["status_ms"] = optional_number(r.status_ms);
-    row["status_bound_ms"] = fm::status_bound_ms();
+    row["status_bound_ms"] = fm::status_bound_ms(s);
     row["restart_ms"] = optional_number(r.restart_ms);
     row["gave_up"] = r.gave_up;
     row["stale_success"] = r.stale_success;
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
         s.deployment == "all_in_one" || (r.safe_ms && *r.safe_ms < fm::safe_bound_ms(s));
     const bool final =
         !has_client || (r.final_state == "aborted" && r.final_reason == "stage_lost" &&
-                        r.status_ms && *r.status_ms < fm::status_bound_ms());
+                        r.status_ms && *r.status_ms < fm::status_bound_ms(s));
     row["safe"] = safe;
     row["final"] = final;
     all_safe_and_final = all_safe_and_final && safe && final && r.setup_error.empty();

@@ -56,9 +56,17 @@ armstack_add_gtest(NAME test_integration_control SOURCES test_control.cpp test_s
 add_dependencies(test_integration_control armstack armstack_planner armstack_ik
   armstack_controller armstack_motor_driver armstack_gripper)
 
-# The fault matrix: a process killed or frozen under `armstack launch`.
+# The fault matrix (libs/fault_matrix). The per-joint deployment's nine
+# processes with 1 kHz loops load both cores by themselves: those scenarios
+# run alone, so a neighbour test cannot starve their planner.
 armstack_add_gtest(NAME test_integration_faults SOURCES test_faults.cpp
   DEPS armstack::test_support armstack::fault_matrix
   LABELS integration faults TIMEOUT 120)
-add_dependencies(test_integration_faults armstack armstack_planner armstack_ik
-  armstack_controller armstack_motor_driver armstack_gripper armstack_allinone)
+armstack_add_gtest(NAME test_integration_faults_per_joint SOURCES test_faults.cpp
+  DEPS armstack::test_support armstack::fault_matrix
+  LABELS integration faults TIMEOUT 120 SERIAL)
+target_compile_definitions(test_integration_faults_per_joint PRIVATE ARMSTACK_FAULTS_PER_JOINT=1)
+foreach(t test_integration_faults test_integration_faults_per_joint)
+  add_dependencies(${t} armstack armstack_planner armstack_ik armstack_controller
+    armstack_motor_driver armstack_gripper armstack_allinone)
+endforeach()

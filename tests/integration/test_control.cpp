@@ -90,7 +90,7 @@ TEST_F(ControlChain, ControllerHoldsWhenTheTrajectorySourceDies) {
   std::this_thread::sleep_for(500ms);
   ASSERT_EQ(::kill(processes_[kIk].pid(), SIGKILL), 0);  // LIN trajectories come from the ik
   std::string text;
-  // The trajectory QoS lease is 500 ms.
+  // The stage timeout is 1 s (no health from the ik that long).
   ASSERT_EQ(wait_status(id, armstack_GOAL_ABORTED, 3s, &text), armstack_GOAL_ABORTED) << logs();
   EXPECT_NE(text.find("the ik service stopped answering"), std::string::npos) << text;
   (void)processes_[kIk].wait(1s);

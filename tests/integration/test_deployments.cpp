@@ -188,15 +188,17 @@ TEST(Launcher, AKilledLoggerLosesOnlyItsOpenChunkAndItsRestartWritesANewFile) {
   const auto first =
       testing::run_command({testing::bin("armstack"), "log", "info", files[0], "--json"}, {}, 30s);
   ASSERT_EQ(first.exit_code, 0) << first.err;
+  const json first_info = json::parse(first.out);
   std::map<std::string, uint64_t> counts;
-  for (const auto& t : json::parse(first.out)["topics"]) counts[t["topic"]] = t["message_count"];
+  for (const auto& t : first_info["topics"]) counts[t["topic"]] = t["message_count"];
   EXPECT_EQ(counts["arm3r/goal"], 1u) << first.out;  // flushed before the kill
   EXPECT_GT(counts["arm3r/joint_state"], 1000u) << first.out;
   const auto second =
       testing::run_command({testing::bin("armstack"), "log", "info", files[1], "--json"}, {}, 30s);
   ASSERT_EQ(second.exit_code, 0) << second.err;
+  const json second_info = json::parse(second.out);
   counts.clear();
-  for (const auto& t : json::parse(second.out)["topics"]) counts[t["topic"]] = t["message_count"];
+  for (const auto& t : second_info["topics"]) counts[t["topic"]] = t["message_count"];
   EXPECT_EQ(counts["arm3r/goal"], 1u) << second.out;
 }
 

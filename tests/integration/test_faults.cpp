@@ -12,10 +12,19 @@
 //    after a crash loop the next goal is refused at once, with the reason.
 #include <gtest/gtest.h>
 
+#include <ostream>
+
 #include "armstack/fault_matrix/fault_matrix.hpp"
 #include "armstack/testing/test_domain.hpp"
 
 namespace armstack {
+namespace fault_matrix {
+// gtest names a scenario by this, not by its bytes.
+void PrintTo(const Scenario& s, std::ostream* os) {
+  *os << s.name();
+}
+}  // namespace fault_matrix
+
 namespace {
 
 using fault_matrix::Fault;
@@ -44,12 +53,12 @@ TEST_P(Faults, SafeArmFinalStatusNoStaleActionRecovery) {
   }
   if (s.moment != Moment::idle) {
     ASSERT_TRUE(r.status_ms) << "the client never ended\n" << r.log;
-    print("status_ms", r.status_ms, fault_matrix::status_bound_ms());
+    print("status_ms", r.status_ms, fault_matrix::status_bound_ms(s));
     EXPECT_EQ(r.client_exit, 3) << r.final_text;
     EXPECT_EQ(r.final_state, "aborted") << r.final_text;
     EXPECT_EQ(r.final_reason, "stage_lost") << r.final_text;
     EXPECT_NE(r.final_text.find(s.lost), std::string::npos) << r.final_text;
-    EXPECT_LT(*r.status_ms, fault_matrix::status_bound_ms());
+    EXPECT_LT(*r.status_ms, fault_matrix::status_bound_ms(s));
     EXPECT_FALSE(r.stale_success) << "the faulted goal succeeded after its fault";
   }
   if (s.fault == Fault::freeze) {
@@ -58,8 +67,8 @@ TEST_P(Faults, SafeArmFinalStatusNoStaleActionRecovery) {
   if (s.fault == Fault::crash_loop) {
     EXPECT_TRUE(r.gave_up) << r.log;
     EXPECT_FALSE(r.next_goal_ok) << r.next_goal_output;
-    EXPECT_NE(r.next_goal_output.find("waiting for controllers"), std::string::npos)
-        << r.next_goal_output;
+    EXPECT_NE(r.next_goal_output.find("no ready planner"), std::string::npos) << r.next_goal_output;
+    EXPECT_NE(r.next_goal_output.find("waiting for"), std::string::npos) << r.next_goal_output;
     return;
   }
   if (s.fault == Fault::kill) {
@@ -69,9 +78,21 @@ TEST_P(Faults, SafeArmFinalStatusNoStaleActionRecovery) {
   EXPECT_TRUE(r.next_goal_ok) << r.next_goal_output << "\n" << r.log;
 }
 
-INSTANTIATE_TEST_SUITE_P(Matrix, Faults, ::testing::ValuesIn(fault_matrix::standard_matrix()),
-                         [](const ::testing::TestParamInfo<Scenario>& info) {
-                           return info.param.name();
+#ifndef ARMSTACK_FAULTS_PER_JOINT
+#define ARMSTACK_FAULTS_PER_JOINT 0
+#endif
+// This file builds two executables: the per-joint scenarios (run alone) and the rest.
+std::vector<Scenario> scenarios() {
+  std::vector<Scenario> out;
+  for (const auto& s : fault_matrix::standard_matrix()) {
+    if ((s.deployment == "per_joint") == (ARMSTACK_FAULTS_PER_JOINT != 0)) out.push_back(s);
+  }
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Matrix, Faults, ::testing::ValuesIn(scenarios()),
+                         [](const ::testing::TestParamInfo<Scenario>& param) {
+                           return param.param.name();
                          });
 
 }  // namespace

@@ -28,10 +28,15 @@ using nlohmann::json;
 class CommandRecorder {
  public:
   CommandRecorder(const dds::Participant& p, const std::string& robot)
-      : reader_(
-            p, runtime::topics::name(robot, runtime::topics::kMotorCommand),
-            dds::QosProfile{
-                "record", dds::Reliability::reliable, dds::Durability::volatile_, 20000, {}, {}}),
+      : reader_(p, runtime::topics::name(robot, runtime::topics::kMotorCommand),
+                dds::QosProfile{"record",
+                                dds::Reliability::reliable,
+                                dds::Durability::volatile_,
+                                20000,
+                                {},
+                                {},
+                                false,
+                                {}}),
         thread_([this] {
           while (!stop_) {
             reader_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {

@@ -178,7 +178,7 @@ TEST_F(StallPastTheWatchdog, ControllerAbortsHoldsAndRecovers) {
   ASSERT_EQ(::kill(processes_[kController].pid(), SIGCONT), 0);
   std::string text;
   EXPECT_EQ(wait_status(id, armstack_GOAL_ABORTED, 5s, &text), armstack_GOAL_ABORTED) << logs();
-  EXPECT_NE(text.find("control loop frozen"), std::string::npos) << text;
+  EXPECT_NE(text.find("the controller was frozen for"), std::string::npos) << text;
   EXPECT_TRUE(wait_braked(false, 5s)) << "the arm is not held again";
   r = cli({"goal", "--xyz", "0.3", "0.2", "0.6", "--duration", "1.0", "--wait", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err << logs();

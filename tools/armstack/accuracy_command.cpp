@@ -89,7 +89,11 @@ class DeploymentRun {
   }
 
   bool wait_ready(std::chrono::duration<double> timeout, const runtime::StopSource& stop) {
-    return supervisor_->wait_ready(timeout, &stop);
+    const bool ready = supervisor_->wait_ready(timeout, &stop);
+    const std::lock_guard lock(mutex_);
+    log_ << "[launch] " << (ready ? "all services ready" : "not every service is ready")
+         << std::endl;
+    return ready;
   }
   // Stops every process; 0 when all stopped cleanly.
   int stop() { return supervisor_->stop(); }

@@ -141,6 +141,9 @@ class PlannerSession {
     const auto stage_timeout = std::chrono::duration_cast<std::chrono::milliseconds>(
         std::chrono::duration<double>(robot_ ? robot_->proto.watchdogs().stage_timeout_s() : 0.5));
     auto planner_checks_from = Clock::now() + stage_timeout;
+    // The planner that has the goal: a restarted one does not know it.
+    health_.update();
+    const auto planners = health_.answering({"planner"}, stage_timeout);
     auto last_check = Clock::now();
     while (!final_status && Clock::now() < deadline) {
       waitset.wait(20ms);
@@ -149,15 +152,23 @@ class PlannerSession {
       // After a stall of this process, the reports received meanwhile are queued still.
       if (now - last_check > 200ms) planner_checks_from = now + stage_timeout;
       last_check = now;
-      if (now >= planner_checks_from && health_.silent_joints("planner", 1, stage_timeout) != 0) {
+      // A silence counts while other services are heard (this process may
+      // be the one starved of CPU), or when everything is silent for four
+      // stage timeouts (the whole deployment gone).
+      const auto others = health_.since_newest_other_than("planner");
+      const bool receiving = others <= 200ms || others >= 4 * stage_timeout;
+      if (now >= planner_checks_from && receiving &&
+          health_.first_silent(planners, stage_timeout) != nullptr) {
         armstack_GoalStatus lost{};
         lost.goal_id = id;
         lost.state = armstack_GOAL_ABORTED;
         lost.reason = armstack_REASON_STAGE_LOST;
+        const bool all_silent = others >= 4 * stage_timeout;
         const std::string text = fmt::format(
-            "the planner stopped answering (no health report for {:.2f} s); the goal's end "
-            "is unknown",
-            std::chrono::duration<double>(stage_timeout).count());
+            "the planner stopped answering (no health report for {:.2f} s{}); the goal's end is "
+            "unknown",
+            std::chrono::duration<double>(all_silent ? 4 * stage_timeout : stage_timeout).count(),
+            all_silent ? ", nor from any other service" : "");
         std::snprintf(lost.stage, sizeof lost.stage, "%s", "armstack");
         std::snprintf(lost.text, sizeof lost.text, "%s", text.c_str());
         say("goal " + std::to_string(id) + ": aborted (armstack) reason stage_lost: " + text);

@@ -12,14 +12,23 @@ using std::chrono::milliseconds;
 namespace {
 std::vector<QosProfile>& mutable_profiles() {
   static std::vector<QosProfile> all = {
-      {"command", Reliability::reliable, Durability::volatile_, 16, {}, {}},
-      // A lease, so a controller notices its trajectory source die mid-goal.
-      {"trajectory", Reliability::reliable, Durability::volatile_, 4, {}, milliseconds(500)},
-      {"control", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}},
-      {"state", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}},
-      {"status", Reliability::reliable, Durability::transient_local, 64, {}, {}},
-      {"health", Reliability::best_effort, Durability::volatile_, 1, {}, milliseconds(1000)},
-      {"request", Reliability::reliable, Durability::volatile_, 16, {}, {}},
+      {"command", Reliability::reliable, Durability::volatile_, 16, {}, {}, false, {}},
+      // A lost source is told from the health topic (DDS liveliness comes
+      // back only with the writer's next sample: useless for a writer that
+      // is quiet after a pause).
+      {"trajectory", Reliability::reliable, Durability::volatile_, 4, {}, {}, false, {}},
+      {"control", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}, false, {}},
+      {"state", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}, false, {}},
+      {"status", Reliability::reliable, Durability::transient_local, 64, {}, {}, false, {}},
+      {"health",
+       Reliability::best_effort,
+       Durability::volatile_,
+       1,
+       {},
+       milliseconds(1000),
+       false,
+       {}},
+      {"request", Reliability::reliable, Durability::volatile_, 16, {}, {}, false, {}},
   };
   return all;
 }

@@ -29,10 +29,10 @@ namespace topics = runtime::topics;
 
 constexpr size_t kJoints = 3;  // arm3r
 // deploy/robots/arm3r.pbtxt keeps the defaults.
-constexpr auto kCommandTimeout = 100ms;   // a driver without commands brakes
-constexpr auto kStateTimeout = 200ms;     // a controller without joint states brakes
-constexpr auto kStageTimeout = 500ms;     // planner, CLI: a stage without health is lost
-constexpr auto kTrajectoryLease = 500ms;  // controller: its trajectory source is lost
+constexpr auto kCommandTimeout = 100ms;  // a driver without commands brakes
+constexpr auto kStateTimeout = 200ms;    // a controller without joint states brakes
+// Planner, controller, CLI: a stage without health this long is lost.
+constexpr auto kStageTimeout = 1000ms;
 
 double ms(Clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
@@ -99,8 +99,14 @@ class Observer {
     });
     states_.take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
       if (s.joint >= kJoints) return;
-      position[s.joint] = s.position_rad;
       if (s.braked) mark_safe(s.joint, now);
+      // Motion after the resume, by the instants the states describe: a
+      // driver catching up on the time it was stopped publishes the past.
+      if (resume_ns != 0 && s.stamp.source_time_ns >= resume_ns) {
+        auto& base = resumed_position[s.joint];
+        if (!base) base = s.position_rad;
+        moved_after_resume = std::max(moved_after_resume, std::abs(s.position_rad - *base));
+      }
     });
     commands_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {
       if (c.joint >= kJoints) return;
@@ -121,8 +127,10 @@ class Observer {
   }
 
   std::vector<Status> statuses;
-  std::array<double, kJoints> position{};
   std::array<std::optional<Clock::time_point>, kJoints> safe_at{};
+  int64_t resume_ns = 0;  // wall clock; 0 until a frozen process is resumed
+  std::array<std::optional<double>, kJoints> resumed_position{};
+  double moved_after_resume = 0;
 
  private:
   void mark_safe(uint32_t joint, Clock::time_point at) {
@@ -153,10 +161,13 @@ double safe_bound_ms(const Scenario& scenario) {
   return 2 * ms(scenario.detect);
 }
 
-double status_bound_ms() {
-  // The stage timeout, the planner's 20 ms loop, the client's 20 ms wait,
-  // and room for a busy host's scheduling.
-  return 2 * ms(kStageTimeout) + 500;
+double status_bound_ms(const Scenario& scenario) {
+  // Twice the stage timeout and room for a busy host's scheduling. When the
+  // whole deployment is gone, the client waits four stage timeouts: a
+  // silence of everything may be its own starvation.
+  const double detect =
+      scenario.deployment == "all_in_one" ? 4 * ms(kStageTimeout) : 2 * ms(kStageTimeout);
+  return detect + 500;
 }
 
 std::vector<Scenario> standard_matrix() {
@@ -172,13 +183,13 @@ std::vector<Scenario> standard_matrix() {
        kCommandTimeout},
       {"per_service", "controller", F::crash_loop, M::idle, "", kCommandTimeout},
       {"per_service", "ik", F::kill, M::lin_move, "the ik service stopped answering",
-       kTrajectoryLease},
+       kStageTimeout},
       {"per_service", "ik", F::freeze, M::lin_move, "the ik service stopped answering",
-       kTrajectoryLease},
+       kStageTimeout},
       {"per_service", "planner", F::kill, M::lin_move, "the planner stopped answering",
-       kTrajectoryLease},
+       kStageTimeout},
       {"per_service", "planner", F::freeze, M::lin_move, "the planner stopped answering",
-       kTrajectoryLease},
+       kStageTimeout},
       {"per_service", "motor_driver", F::kill, M::lin_move, "the motor driver stopped answering",
        kStateTimeout},
       {"per_service", "motor_driver", F::freeze, M::lin_move, "the motor driver stopped answering",
@@ -305,16 +316,10 @@ Result run(const Scenario& s, uint32_t domain, const Paths& paths) {
   }
   watch_client(s.fault == Fault::freeze ? 2s : 3s);
   if (s.fault == Fault::freeze) {
-    const auto resumed_at = bus.position;
+    bus.resume_ns = dds_time();
     supervisor.signal(s.target, SIGCONT);
-    const auto after = Clock::now() + 1500ms;
-    while (Clock::now() < after) {
-      watch_client(1ms);
-      for (size_t j = 0; j < kJoints; ++j) {
-        r.moved_after_resume_rad =
-            std::max(r.moved_after_resume_rad, std::abs(bus.position[j] - resumed_at[j]));
-      }
-    }
+    watch_client(1500ms);
+    r.moved_after_resume_rad = bus.moved_after_resume;
   }
   const auto client_deadline = Clock::now() + 15s;
   while (client && !r.status_ms && Clock::now() < client_deadline) watch_client(5ms);

@@ -135,8 +135,9 @@ struct Recorder::Impl {
     std::lock_guard lock(files_mutex);
     if (!split) {
       if (!options.overwrite && std::filesystem::exists(options.output)) {
-        throw log::LogError(options.output +
-                            " exists: choose another name (or allow replacing it)");
+        throw log::LogError(
+            log::ErrorKind::usage,
+            options.output + " exists: choose another name (or allow replacing it)");
       }
       return options.output;
     }

@@ -183,6 +183,42 @@ uint32_t HealthMonitor::silent_joints(const std::string& service, size_t joint_c
   return all & ~served;
 }
 
+std::vector<HealthMonitor::Instance> HealthMonitor::answering(
+    const std::vector<std::string>& services, std::chrono::milliseconds max_age) const {
+  const auto now = std::chrono::steady_clock::now();
+  std::vector<Instance> out;
+  for (const auto& [key, e] : entries_) {
+    if (std::find(services.begin(), services.end(), e.service) != services.end() &&
+        e.state != ServiceState::stopping && now - e.received <= max_age) {
+      out.push_back(key);
+    }
+  }
+  return out;
+}
+
+const HealthMonitor::Entry* HealthMonitor::first_silent(const std::vector<Instance>& instances,
+                                                        std::chrono::milliseconds max_age) const {
+  const auto now = std::chrono::steady_clock::now();
+  for (const auto& key : instances) {
+    const auto it = entries_.find(key);
+    if (it == entries_.end()) continue;
+    if (it->second.state == ServiceState::stopping || now - it->second.received > max_age) {
+      return &it->second;
+    }
+  }
+  return nullptr;
+}
+
+std::chrono::steady_clock::duration HealthMonitor::since_newest_other_than(
+    const std::string& excluded) const {
+  std::optional<std::chrono::steady_clock::time_point> newest;
+  for (const auto& [key, e] : entries_) {
+    if (e.service != excluded && (!newest || e.received > *newest)) newest = e.received;
+  }
+  if (!newest) return std::chrono::steady_clock::duration::max();
+  return std::chrono::steady_clock::now() - *newest;
+}
+
 bool HealthMonitor::ready_for_all_joints(const std::string& service, size_t joint_count,
                                          std::chrono::milliseconds max_age) const {
   const auto now = std::chrono::steady_clock::now();

@@ -109,6 +109,7 @@ int run_services_main(int argc, char** argv, const std::string& program,
   std::unique_ptr<config::RobotConfig> robot;
   std::unique_ptr<dds::Participant> participant;
   std::vector<std::unique_ptr<Service>> instances;
+  bool realtime_threads = false;
   try {
     for (const auto& spec : qos_overrides) {
       try {
@@ -140,6 +141,7 @@ int run_services_main(int argc, char** argv, const std::string& program,
                                       [](const ServiceEntry& e) { return e.fixed_rate_loop; });
     domain_options.realtime_threads =
         has_loop && realtime != RealtimeMode::off && realtime_allowed();
+    realtime_threads = domain_options.realtime_threads;
     participant = std::make_unique<dds::Participant>(domain_options);
     std::string joint_list;
     for (uint32_t j : joints) joint_list += (joint_list.empty() ? "" : ",") + std::to_string(j);
@@ -188,6 +190,10 @@ int run_services_main(int argc, char** argv, const std::string& program,
 
   // Health of every hosted service at 10 Hz until stopped. A failure here
   // stops the services; it never leaves their threads running.
+  if (realtime_threads) {
+    const auto outcome = make_thread_realtime(kHealthPriority);
+    if (!outcome.granted) log->warn("health publisher at normal priority: {}", outcome.detail);
+  }
   try {
     while (!stop.wait_for(std::chrono::milliseconds(100))) {
       for (auto& service : instances) {

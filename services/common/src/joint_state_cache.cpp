@@ -24,17 +24,23 @@ JointStateCache::JointStateCache(const dds::Participant& participant, const std:
       torques_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
       received_(joint_count),
       state_ns_(joint_count, 0),
-      braked_ns_(joint_count, 0) {}
+      braked_ns_(joint_count, 0),
+      stamp_ages_(joint_count) {}
 
 size_t JointStateCache::update() {
   const auto now = std::chrono::steady_clock::now();
+  const int64_t now_ns = dds_time();
   return reader_.take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
     if (s.joint >= received_.size()) return;  // another robot's joint count: ignore
     if (!std::isfinite(s.position_rad) || !std::isfinite(s.velocity)) return;  // never trust NaN
     positions_[s.joint] = s.position_rad;
     velocities_[s.joint] = s.velocity;
     torques_[s.joint] = std::isfinite(s.motor_torque_nm) ? s.motor_torque_nm : 0.0;
-    received_[s.joint] = now;
+    // A state is as old as its stamp says (against the sender's clock
+    // offset): one that waited in a socket or the reader while this process
+    // or the driver was stopped is not fresh when it is taken.
+    received_[s.joint] = now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                   stamp_ages_[s.joint].age(s.stamp.source_time_ns, now_ns));
     state_ns_[s.joint] = s.stamp.source_time_ns;
     if (s.braked) braked_ns_[s.joint] = std::max(braked_ns_[s.joint], s.stamp.source_time_ns);
   });

@@ -32,6 +32,9 @@ Controller::Controller(const runtime::ServiceContext& context)
       status_(context.participant, robot_.name(), "controller", joint_mask(context.joints)),
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
       hold_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()))),
+      stages_(context.participant, robot_.name()),
+      stage_timeout_(std::chrono::duration_cast<std::chrono::milliseconds>(
+          std::chrono::duration<double>(robot_.proto.watchdogs().stage_timeout_s()))),
       realtime_(context.realtime),
       state_timeout_(std::chrono::duration_cast<std::chrono::nanoseconds>(
           std::chrono::duration<double>(robot_.proto.watchdogs().state_timeout_s()))),
@@ -192,6 +195,11 @@ bool Controller::start_pending(Clock::time_point now) {
   }
   goal_ = std::move(pending_);
   pending_.reset();
+  // The instances that can still stop or replace it, as they answer now
+  // (none when a test writes trajectories with no planner running).
+  std::vector<std::string> sources = {"planner"};
+  if (stage_of(goal_->source) == "ik") sources.emplace_back("ik");
+  goal_sources_ = stages_.answering(sources, stage_timeout_);
   goal_->start_wall_ns =
       dds_time() - std::chrono::duration_cast<std::chrono::nanoseconds>(now - goal_->start).count();
   return true;
@@ -351,37 +359,32 @@ const std::string& Controller::stage_of(dds_instance_handle_t writer) {
   return it->second;
 }
 
-void Controller::on_liveliness(const dds_liveliness_changed_status_t& status) {
-  const std::lock_guard lock(mutex_);
-  // Named while the writer is still matched: a gone one cannot be asked.
-  (void)stage_of(status.last_publication_handle);
-  if (status.alive_count_change < 0) lost_sources_.insert(status.last_publication_handle);
-  if (status.alive_count_change > 0) lost_sources_.erase(status.last_publication_handle);
-}
-
-void Controller::check_trajectory_source() {
-  // If the active goal's source, or the planner, is not alive now, nobody
-  // can stop or replace the goal any more: hold. (One that lost its
-  // liveliness for a moment, as when this process was stopped past the
-  // lease, is alive again and in no way gone.)
-  if (!goal_) return;
-  std::string lost;
-  for (const dds_instance_handle_t writer : lost_sources_) {
-    const std::string& stage = stage_of(writer);
-    if (writer != goal_->source && stage != "planner") continue;
-    lost = stage == "ik"        ? "the ik service"
-           : stage == "planner" ? "the planner"
-                                : "the trajectory's source";
-    break;
+void Controller::check_trajectory_source(Clock::time_point now) {
+  // The stages that can still stop or replace the goal: the planner, and the
+  // ik for a LIN goal (its trajectory's writer). One that sends no health
+  // for the stage timeout has stopped answering: hold where the reference
+  // is. Judged only while this process has been running (a stall of its
+  // own leaves the reports queued) and receives from others at all.
+  stages_.update();
+  if (last_source_check_ && now - *last_source_check_ > 200ms) {
+    stage_checks_from_ = now + stage_timeout_;
   }
+  last_source_check_ = now;
+  if (!goal_ || now < stage_checks_from_) return;
+  const auto others = stages_.since_newest_other_than("controller");
+  if (others > 200ms && others < 4 * stage_timeout_) return;
+  const auto* silent = stages_.first_silent(goal_sources_, stage_timeout_);
+  if (silent == nullptr) return;
+  const std::string lost = silent->service == "ik" ? "the ik service" : "the " + silent->service;
   if (lost.empty()) return;
-  goal_->trajectory.evaluate(seconds(Clock::now() - goal_->start), reference_);
+  goal_->trajectory.evaluate(seconds(now - goal_->start), reference_);
   for (uint32_t j : joints_) hold_[j] = reference_.position[j];
   const uint64_t id = goal_->id;
   goal_.reset();
-  status_.publish(
-      id, armstack_GOAL_ABORTED, armstack_REASON_STAGE_LOST,
-      lost + " stopped answering (its trajectory writer lost liveliness): holding position");
+  status_.publish(id, armstack_GOAL_ABORTED, armstack_REASON_STAGE_LOST,
+                  fmt::format("{} stopped answering (no health report for {:.2f} s): holding "
+                              "position",
+                              lost, std::chrono::duration<double>(stage_timeout_).count()));
   log_->warn("goal {}: {} stopped answering, holding position", id, lost);
 }
 
@@ -434,8 +437,7 @@ void Controller::run(const runtime::StopSource& stop) {
   }
   const dds::DataAvailableListener intake(
       trajectories_.handle(), [this] { on_trajectories(); },
-      [this](const std::string& e) { log_->error("trajectory intake: {}", e); },
-      [this](const dds_liveliness_changed_status_t& s) { on_liveliness(s); });
+      [this](const std::string& e) { log_->error("trajectory intake: {}", e); });
   runtime::prepare_loop_thread(realtime_, *log_);
   uint64_t ticks = 0;
   while (!stop.stop_requested()) {
@@ -445,7 +447,7 @@ void Controller::run(const runtime::StopSource& stop) {
     const int64_t tick_ns = dds_time();
     joint_states_.update();
     if (ticks++ % 50 == 0) {
-      check_trajectory_source();
+      check_trajectory_source(now);
       update_health();
       health_.set_loop(loop.statistics());
     }

@@ -49,7 +49,7 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
   }
   for (uint32_t j : context.joints) {
     const auto& joint = robot_.proto.joints(static_cast<int>(j));
-    Joint entry{j, plant::Drive(drives[j]), std::nullopt};
+    Joint entry{j, plant::Drive(drives[j]), std::nullopt, 0.0, {}, true, 0, {}, {}};
     entry.drive.reset(joint.initial_position_rad());
     if (has_load && !all_joints) entry.load.emplace(load, static_cast<int>(j));
     slot_of_joint_[j] = static_cast<int>(joints_.size());
@@ -109,22 +109,11 @@ void MotorDriver::take_commands() {
     }
     joint.source_heard = now;
     joint.torque_command = c.brake ? 0.0 : c.torque_nm;
-    // The watchdog counts from when the command was sent (its stamp): one
-    // that waited while this driver was descheduled is as old as it is. A
-    // stamp beyond [0, 1 s] of this host's clock means unsynchronised
-    // clocks: then from now, said once.
-    const int64_t age_ns = now_ns - c.stamp.source_time_ns;
-    Clock::duration age{};
-    if (age_ns >= -1'000'000 && age_ns <= 1'000'000'000) {
-      age = std::chrono::duration_cast<Clock::duration>(
-          std::chrono::nanoseconds(std::max<int64_t>(age_ns, 0)));
-    } else if (!clock_warning_logged_) {
-      log_->warn(
-          "joint {}: a command stamped {:.3f} s from this host's clock: are the hosts' "
-          "clocks synchronised? Timing commands from their arrival instead",
-          c.joint, static_cast<double>(age_ns) * 1e-9);
-      clock_warning_logged_ = true;
-    }
+    // The watchdog counts from when the command was sent (its stamp, against
+    // the sender's clock offset: runtime::StampAge): one that waited while
+    // this driver was descheduled or stopped is as old as it is.
+    const auto age = std::chrono::duration_cast<Clock::duration>(
+        joint.command_age.age(c.stamp.source_time_ns, now_ns));
     joint.command_received = c.brake ? Clock::time_point{} : now - age;
   });
 }

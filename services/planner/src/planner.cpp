@@ -152,34 +152,37 @@ void Planner::run(const runtime::StopSource& stop) {
   }
 }
 
+void Planner::watch_stages() {
+  // Every instance that answers now and serves the goal: one that goes
+  // silent is lost even when a restarted instance answers in its place (the
+  // new one knows nothing of the goal).
+  std::vector<std::string> services = {"controller", "motor_driver"};
+  if (active_ && active_->via_ik && !active_->is_stop) services.emplace_back("ik");
+  if (program_ && program_->index < program_->steps.size() &&
+      program_->steps[program_->index].type == armstack_STEP_GRIPPER) {
+    services.emplace_back("gripper");
+  }
+  watched_ = downstream_.answering(services, stage_timeout_);
+}
+
 std::string Planner::lost_stage() const {
+  const auto* e = downstream_.first_silent(watched_, stage_timeout_);
+  if (e == nullptr) return {};
   const size_t n = robot_.joint_count();
-  const auto silence = fmt::format("no health report for {:.2f} s",
-                                   std::chrono::duration<double>(stage_timeout_).count());
-  const auto joints = [&](uint32_t mask) {
-    std::string list;
-    for (size_t j = 0; j < n; ++j) {
-      if (mask & (1u << j)) list += (list.empty() ? "" : ", ") + std::to_string(j);
-    }
-    return list;
-  };
-  for (const char* stage : {"controller", "motor_driver"}) {
-    const uint32_t silent = downstream_.silent_joints(stage, n, stage_timeout_);
-    if (silent == 0) continue;
-    const std::string who = std::string(stage) == "controller" ? "controller" : "motor driver";
-    return silent == (n >= 32 ? ~0u : (1u << n) - 1u)
-               ? fmt::format("the {} stopped answering ({})", who, silence)
-               : fmt::format("the {} of joint {} stopped answering ({})", who, joints(silent),
-                             silence);
+  const std::string who = e->service == "motor_driver" ? "motor driver"
+                          : e->service == "ik"         ? "ik service"
+                                                       : e->service;
+  std::string joints;
+  for (size_t j = 0; j < n; ++j) {
+    if (e->joint_mask & (1u << j)) joints += (joints.empty() ? "" : ", ") + std::to_string(j);
   }
-  if (active_ && active_->via_ik && downstream_.silent_joints("ik", n, stage_timeout_) != 0) {
-    return fmt::format("the ik service stopped answering ({})", silence);
-  }
-  if (program_ && program_->steps[program_->index].type == armstack_STEP_GRIPPER &&
-      downstream_.silent_joints("gripper", n, stage_timeout_) != 0) {
-    return fmt::format("the gripper stopped answering ({})", silence);
-  }
-  return {};
+  const std::string what = e->state == runtime::ServiceState::stopping
+                               ? "it is stopping"
+                               : fmt::format("no health report for {:.2f} s",
+                                             std::chrono::duration<double>(stage_timeout_).count());
+  return e->joint_mask != 0 && !covers_all(e->joint_mask, n)
+             ? fmt::format("the {} of joint {} stopped answering ({})", who, joints, what)
+             : fmt::format("the {} stopped answering ({})", who, what);
 }
 
 void Planner::check_stages() {
@@ -189,6 +192,13 @@ void Planner::check_stages() {
   if (last_check_ && now - *last_check_ > 200ms) stage_checks_from_ = now + stage_timeout_;
   last_check_ = now;
   if ((!active_ && !program_) || now < stage_checks_from_) return;
+  // A silence counts while other services are heard: when nothing arrives
+  // at all, this process is more likely starved of CPU than every stage
+  // gone, so only a silence of four stage timeouts counts then.
+  if (downstream_.since_newest_other_than("planner") > 200ms &&
+      downstream_.since_newest_other_than("planner") < 4 * stage_timeout_) {
+    return;
+  }
   const std::string lost = lost_stage();
   if (lost.empty()) return;
   if (active_ && active_->is_stop && !program_) {
@@ -266,6 +276,7 @@ std::string Planner::start_motion(const MoveRequest& move) {
   // The trajectory first: it is on the goal's critical path, the status and
   // the log line are not (statuses of different stages are not ordered anyway).
   publish(move, **plan, start, start_time_ns);
+  watch_stages();
   status_.publish(move.id, armstack_GOAL_ACCEPTED, armstack_REASON_NONE, (*plan)->summary);
   log_->info("goal {} accepted: {}", move.id, (*plan)->summary);
   return {};
@@ -488,10 +499,12 @@ void Planner::advance_program() {
       command.goal_id = run.step_goal;
       command.close = step.gripper_close;
       gripper_commands_.write(command);
+      watch_stages();
       run.deadline = Clock::now() + 5s;
       return;
     }
     case armstack_STEP_WAIT: {
+      watch_stages();
       const double seconds =
           std::isfinite(step.duration_s)
               ? std::clamp(step.duration_s, 0.0, robot_.proto.planner().max_duration_s())

@@ -32,9 +32,10 @@ TEST(DyntypeIdl, ParsesTheProjectIdl) {
   EXPECT_EQ(status.members[6].type, TypeRef::primitive(Primitive::float64));
 
   const auto& reason = std::get<EnumType>(lib.at("armstack::ReasonCode"));
-  ASSERT_EQ(reason.enumerators.size(), 11u);
+  ASSERT_EQ(reason.enumerators.size(), 12u);
   EXPECT_EQ(reason.enumerators[10].name, "REASON_INTERNAL");
   EXPECT_EQ(reason.enumerators[10].value, 10);
+  EXPECT_EQ(reason.enumerators[11].name, "REASON_STAGE_LOST");
   EXPECT_EQ(reason.bit_bound, 32);
 
   const auto& health = std::get<StructType>(lib.at("armstack::ServiceHealth"));

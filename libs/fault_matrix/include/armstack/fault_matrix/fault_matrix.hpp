@@ -23,8 +23,7 @@ struct Scenario {
   Moment moment = Moment::lin_move;
   std::string lost;  // words the final status must contain (the lost stage)
   // The watchdog that makes the arm safe after this fault: the drivers'
-  // command timeout, the controller's state timeout, the trajectory lease
-  // or the stage timeout.
+  // command timeout, the controller's state timeout or the stage timeout.
   std::chrono::milliseconds detect{0};
   [[nodiscard]] std::string name() const;
 };
@@ -63,7 +62,8 @@ std::vector<Scenario> standard_matrix();
 
 // The resting-reference / braked bound for `scenario`: twice its watchdog.
 [[nodiscard]] double safe_bound_ms(const Scenario& scenario);
-// The final-status bound: twice the stage timeout plus a busy host's margin.
-[[nodiscard]] double status_bound_ms();
+// The final-status bound: twice the stage timeout (four when the whole
+// deployment dies) plus a busy host's margin.
+[[nodiscard]] double status_bound_ms(const Scenario& scenario);
 
 }  // namespace armstack::fault_matrix

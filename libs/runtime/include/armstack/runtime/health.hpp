@@ -5,6 +5,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "armstack/dds/topic.hpp"
 #include "armstack/runtime/service.hpp"
@@ -61,6 +62,21 @@ class HealthMonitor {
   // A service that serves no joints (planner, ik) answers for all of them.
   [[nodiscard]] uint32_t silent_joints(const std::string& service, size_t joint_count,
                                        std::chrono::milliseconds max_age) const;
+  using Instance = std::pair<std::string, uint32_t>;  // service, PID
+  // The instances of `services` that reported within `max_age` (and are not
+  // stopping): what a goal depends on, taken when it starts.
+  [[nodiscard]] std::vector<Instance> answering(const std::vector<std::string>& services,
+                                                std::chrono::milliseconds max_age) const;
+  // The first of `instances` silent for longer than `max_age` or stopping
+  // (a restarted process is a new instance: its predecessor stays silent);
+  // nullptr when all answer.
+  [[nodiscard]] const Entry* first_silent(const std::vector<Instance>& instances,
+                                          std::chrono::milliseconds max_age) const;
+  // Time since the newest report of any service but `excluded` (so a
+  // silence can be told from this process not receiving at all); max()
+  // when none came yet.
+  [[nodiscard]] std::chrono::steady_clock::duration since_newest_other_than(
+      const std::string& excluded) const;
   [[nodiscard]] const std::map<std::pair<std::string, uint32_t>, Entry>& entries() const {
     return entries_;
   }

@@ -36,6 +36,12 @@ RealtimeOutcome make_thread_realtime(int priority);
 // below the kernel's own real-time threads (50).
 inline constexpr int kLoopPriority = 40;
 
+// SCHED_FIFO priority of the health publisher of a process with a loop:
+// below Cyclone's threads (30) and the loops, above every ordinary thread.
+// Its silence is how the planner tells a dead or stopped process, so a
+// loaded host must not silence a process whose loop runs.
+inline constexpr int kHealthPriority = 20;
+
 // For a fixed-rate loop's own thread, at its start: real-time scheduling as
 // `mode` asks, logged; throws std::runtime_error when required and refused.
 void prepare_loop_thread(RealtimeMode mode, spdlog::logger& log);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "armstack/dds/topic.hpp"
+#include "armstack/runtime/stamp_age.hpp"
 
 namespace armstack::services {
 
@@ -26,11 +27,12 @@ class JointStateCache {
   // The instant joint `j`'s latest state describes (its stamp.source_time_ns,
   // wall clock, dds_time()); 0 when none has come yet.
   [[nodiscard]] int64_t state_time_ns(uint32_t j) const { return state_ns_[j]; }
-  // Time since joint `j`'s last state was taken here; max() when none has come yet.
+  // Age of joint `j`'s last state: since it was taken here plus how long it
+  // waited before (runtime::StampAge); max() when none has come yet.
   [[nodiscard]] std::chrono::nanoseconds age(uint32_t j) const;
   // How old joint `j`'s state is at the instant `now` (steady clock) =
   // `now_ns` (wall clock), a control step's: now_ns - its stamp, but never
-  // less than the time from its taking here to `now` (a clock ahead of ours
+  // less than its age by age() at `now` (a clock ahead of ours
   // cannot make a state younger than that), nor less than 0 or more than
   // `at_most`. Both ends are the step's instant, not the time of the call: a
   // stall between the two must not age the state.
@@ -48,7 +50,8 @@ class JointStateCache {
   Eigen::VectorXd positions_, velocities_, torques_;
   std::vector<std::chrono::steady_clock::time_point> received_;
   std::vector<int64_t> state_ns_;
-  std::vector<int64_t> braked_ns_;  // newest braked state's instant, 0: none since taken
+  std::vector<int64_t> braked_ns_;             // newest braked state's instant, 0: none since taken
+  std::vector<runtime::StampAge> stamp_ages_;  // per joint: a driver per joint may be elsewhere
 };
 
 }  // namespace armstack::services

@@ -56,8 +56,9 @@ class Controller final : public runtime::Service {
   void finish(armstack_GoalState state, armstack_ReasonCode reason, const std::string& text);
   // Watchdogs. No joint states: brake every joint this controller drives
   // (commands with brake set), abort the goal; released, bumplessly, when
-  // states return. Trajectory source gone (liveliness lost) mid-goal: hold
-  // the reference where it is and abort the goal.
+  // states return. The planner, or the ik of a LIN goal, silent on the
+  // health topic for the stage timeout mid-goal: hold the reference where
+  // it is and abort the goal.
   void brake(int64_t tick_ns);
   // Aborts the goal and any pending one with `why`; the next tick with fresh
   // states holds the arm where it is (bumpless), as at start.
@@ -66,9 +67,7 @@ class Controller final : public runtime::Service {
   // frozen_limit_, or a driver braked one of its joints during the goal:
   // then lose_control() and true.
   bool check_lost(std::chrono::steady_clock::time_point now);
-  void check_trajectory_source();
-  // A trajectory writer's liveliness changed (on Cyclone's thread).
-  void on_liveliness(const dds_liveliness_changed_status_t& status);
+  void check_trajectory_source(std::chrono::steady_clock::time_point now);
 
   // The loop thread and the trajectory listener share everything below.
   // Priority inheritance: the listener holding it runs at the loop's
@@ -85,8 +84,14 @@ class Controller final : public runtime::Service {
   bool holding_started_ = false;
   Eigen::VectorXd hold_;  // joint positions held without a goal
   std::optional<ActiveGoal> goal_;
-  std::optional<ActiveGoal> pending_;             // received, waiting for its start time
-  std::set<dds_instance_handle_t> lost_sources_;  // trajectory writers not alive now
+  std::optional<ActiveGoal> pending_;  // received, waiting for its start time
+  // The other stages' health: a goal whose planner or ik stops answering
+  // is held (check_trajectory_source).
+  runtime::HealthMonitor stages_;
+  std::chrono::milliseconds stage_timeout_;
+  std::chrono::steady_clock::time_point stage_checks_from_{};
+  std::optional<std::chrono::steady_clock::time_point> last_source_check_;
+  std::vector<runtime::HealthMonitor::Instance> goal_sources_;  // planner (and ik) of goal_
   // The stage ("planner", "ik") of each trajectory writer seen, from its USER_DATA.
   std::map<dds_instance_handle_t, std::string> source_stages_;
   const std::string& stage_of(dds_instance_handle_t writer);

@@ -8,8 +8,9 @@
 // (CLOCK_MONOTONIC), in equal sub-steps of at most min(one period, 1 ms), each
 // joint under the command it held (commands taken at a tick act from that
 // tick on) or under its brake from the moment that command is older than the
-// watchdog's command timeout, counted from the command's stamp (a command
-// that waited while this driver was descheduled is stale). A late tick
+// watchdog's command timeout, counted from the command's stamp against the
+// sender's clock offset (runtime::StampAge: a command that waited while this
+// driver was descheduled or stopped is stale). A late tick
 // therefore catches up instead of leaving the simulated arm behind the
 // controller's clock, and each joint state is stamped with the instant it
 // describes (stamp.source_time_ns, on the wall clock, dds_time()). A tick
@@ -42,6 +43,7 @@
 #include "armstack/dds/topic.hpp"
 #include "armstack/plant/arm_plant.hpp"
 #include "armstack/runtime/service.hpp"
+#include "armstack/runtime/stamp_age.hpp"
 #include "armstack/runtime/throttled_log.hpp"
 #include "armstack/services/joint_state_cache.hpp"
 
@@ -67,6 +69,7 @@ class MotorDriver final : public runtime::Service {
     // did: commands from another writer are refused while it is active.
     dds_instance_handle_t source = 0;
     Clock::time_point source_heard{};
+    runtime::StampAge command_age;
   };
 
   void take_commands();
@@ -106,7 +109,6 @@ class MotorDriver final : public runtime::Service {
   // Workspace, one entry per robot joint, sized once (no allocation per tick).
   Eigen::VectorXd command_, q_, qd_, held_, qdd_others_, others_q_;
   bool load_error_logged_ = false;
-  bool clock_warning_logged_ = false;
   // Refused commands, each kind logged at most once a second.
   runtime::ThrottledLog unknown_joint_, non_finite_, second_source_;
 };

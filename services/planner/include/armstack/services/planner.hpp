@@ -72,6 +72,10 @@ class Planner final : public runtime::Service {
   void check_stages();
   // What stopped answering, as a sentence; empty when every stage answers.
   [[nodiscard]] std::string lost_stage() const;
+  // The instances (service, pid) the active motion or program step depends
+  // on, as answering now: taken when it starts.
+  void watch_stages();
+  std::vector<runtime::HealthMonitor::Instance> watched_;
   void on_program(const armstack_Program& program);
   void on_status(const armstack_GoalStatus& status);
   void on_gripper(const armstack_GripperState& state);
