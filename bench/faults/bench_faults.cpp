@@ -79,7 +79,10 @@ int main(int argc, char** argv) {
                   s.name().c_str(), row["detect_ms"].dump().c_str(), row["safe_ms"].dump().c_str(),
                   fm::safe_bound_ms(s), row["status_ms"].dump().c_str(),
                   r.final_state.empty() ? "-" : (r.final_state + "/" + r.final_reason).c_str(),
-                  row["restart_ms"].dump().c_str(), r.next_goal_ok ? "ok" : "FAILED");
+                  row["restart_ms"].dump().c_str(),
+                  r.next_goal_ok                     ? "ok"
+                  : s.fault == fm::Fault::crash_loop ? "refused (limit reached)"
+                                                     : "FAILED");
       std::fflush(stdout);
     }
     out["scenarios"].push_back(row);

@@ -285,7 +285,14 @@ Result run(const Scenario& s, uint32_t domain, const Paths& paths) {
   bus.arm();
   const size_t statuses_before = bus.statuses.size();
   const auto fault_at = Clock::now();
+  // Recovery: when the killed process runs and is ready again.
+  const auto track_restart = [&] {
+    if (s.fault != Fault::kill || r.restart_ms) return;
+    const auto p = supervisor.process(s.target);
+    if (p.restarts >= 1 && p.pid > 0 && p.ready) r.restart_ms = ms(Clock::now() - fault_at);
+  };
   const auto track_client = [&] {
+    track_restart();
     if (client && !r.status_ms && client->poll()) {
       r.status_ms = ms(Clock::now() - fault_at);
       r.client_exit = *client->poll();
@@ -349,11 +356,8 @@ Result run(const Scenario& s, uint32_t domain, const Paths& paths) {
     }
   }
   // Recovery: a killed process runs and is ready again; then the next goal.
-  if (s.fault == Fault::kill) {
-    const auto restarts = supervisor.process(s.target).restarts;
-    if (supervisor.wait_restarted(s.target, std::max(restarts, 1u), 30s)) {
-      r.restart_ms = ms(Clock::now() - fault_at);
-    }
+  if (s.fault == Fault::kill && !r.restart_ms) {
+    if (supervisor.wait_restarted(s.target, 1, 30s)) r.restart_ms = ms(Clock::now() - fault_at);
   }
   {
     std::vector<std::string> args = {"goal",       "--xyz", "0.35",   "0.2",   "0.5",
