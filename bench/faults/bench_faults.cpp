@@ -24,8 +24,7 @@ Json optional_number(const std::optional<double>& v) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  armstack::bench::program_name() = "bench_faults";
+static int run(int argc, char** argv) {
   CLI::App app("the fault matrix, measured");
   bool json = false;
   std::string filter;
@@ -90,4 +89,14 @@ int main(int argc, char** argv) {
   out["all_safe_and_final"] = all_safe_and_final;
   if (json) std::cout << out.dump(2) << "\n";
   return all_safe_and_final ? 0 : 1;
+}
+
+int main(int argc, char** argv) {
+  armstack::bench::program_name() = "bench_faults";
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "bench_faults: " << e.what() << "\n";
+    return 1;
+  }
 }

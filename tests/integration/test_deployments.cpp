@@ -112,16 +112,21 @@ INSTANTIATE_TEST_SUITE_P(Shipped, Deployments,
                          ::testing::Values("per_service", "all_in_one", "per_joint", "fivebar",
                                            "two_robots"));
 
+// per_service_logged under `armstack launch`, recording into `dir` (emptied).
+Process launch_logged(const testing::TestDomain& domain, const std::string& dir) {
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return Process(
+      {testing::bin("armstack"), "launch", testing::source_path("deploy/per_service_logged.pbtxt"),
+       "--domain", std::to_string(domain.id())},
+      {{"ARMSTACK_RECORD_DIR", dir}}, logs_dir() + "/launch.log");
+}
+
 // The logger as one of a deployment's processes: the goal's run is in its file.
 TEST(Launcher, LoggedDeploymentRecordsTheRunWithoutLosses) {
   testing::TestDomain domain;
   const std::string dir = logs_dir() + "/recordings";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  Process launcher(
-      {testing::bin("armstack"), "launch", testing::source_path("deploy/per_service_logged.pbtxt"),
-       "--domain", std::to_string(domain.id())},
-      {{"ARMSTACK_RECORD_DIR", dir}}, logs_dir() + "/launch.log");
+  Process launcher = launch_logged(domain, dir);
   ASSERT_TRUE(wait_for_output(launcher, "all services ready")) << launcher.output();
   const json result = goal(domain.id(), "arm3r", {"0.3", "0.25", "0.55"});
   EXPECT_EQ(result["state"], "succeeded");
@@ -150,12 +155,7 @@ TEST(Launcher, LoggedDeploymentRecordsTheRunWithoutLosses) {
 TEST(Launcher, AKilledLoggerLosesOnlyItsOpenChunkAndItsRestartWritesANewFile) {
   testing::TestDomain domain;
   const std::string dir = logs_dir() + "/recordings";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  Process launcher(
-      {testing::bin("armstack"), "launch", testing::source_path("deploy/per_service_logged.pbtxt"),
-       "--domain", std::to_string(domain.id())},
-      {{"ARMSTACK_RECORD_DIR", dir}}, logs_dir() + "/launch.log");
+  Process launcher = launch_logged(domain, dir);
   ASSERT_TRUE(wait_for_output(launcher, "all services ready")) << launcher.output();
   EXPECT_EQ(goal(domain.id(), "arm3r", {"0.3", "0.25", "0.55"})["state"], "succeeded");
   std::this_thread::sleep_for(1s);  // past the recorder's 0.5 s flush interval

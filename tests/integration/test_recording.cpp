@@ -293,19 +293,22 @@ TEST_F(Recording, KilledRecorderLeavesRecoverableChunks) {
   EXPECT_EQ(rec.out.find("dropped 1"), std::string::npos) << rec.out;
 }
 
+// A valid file of 1000 messages on one topic "t".
+void write_small_mcap(const fs::path& path) {
+  log::McapWriter w;
+  w.open(path.string());
+  const auto schema = w.add_schema("m::S", "omgidl", "module m { struct S { double x; }; };");
+  const auto ch = w.add_channel(schema, "t", "cdr");
+  const std::vector<uint8_t> data{0, 1, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8};
+  for (uint32_t i = 0; i < 1000; ++i) w.write_message(ch, i, i, i, data);
+  w.close();
+}
+
 // Bad inputs without any services.
 TEST(RecordingBadInput, InfoNamesTheOffsetAndExitsOne) {
   const fs::path dir = output_dir();
   const fs::path good = dir / "good.mcap";
-  {
-    log::McapWriter w;
-    w.open(good.string());
-    const auto schema = w.add_schema("m::S", "omgidl", "module m { struct S { double x; }; };");
-    const auto ch = w.add_channel(schema, "t", "cdr");
-    const std::vector<uint8_t> data{0, 1, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8};
-    for (uint32_t i = 0; i < 1000; ++i) w.write_message(ch, i, i, i, data);
-    w.close();
-  }
+  write_small_mcap(good);
   std::ifstream in(good, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto write = [&](const std::string& name, const std::string& content) {
@@ -368,15 +371,7 @@ TEST(RecordingBadInput, NoCommandDestroysAFile) {
 
   // A truncated file recovered in place keeps its original as FILE.orig.
   const fs::path good = dir / "good.mcap";
-  {
-    log::McapWriter w;
-    w.open(good.string());
-    const auto schema = w.add_schema("m::S", "omgidl", "module m { struct S { double x; }; };");
-    const auto ch = w.add_channel(schema, "t", "cdr");
-    const std::vector<uint8_t> data{0, 1, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8};
-    for (uint32_t i = 0; i < 1000; ++i) w.write_message(ch, i, i, i, data);
-    w.close();
-  }
+  write_small_mcap(good);
   const std::string bytes = read(good);
   const fs::path cut = dir / "cut.mcap";
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() - 200);
