@@ -20,8 +20,10 @@ std::vector<QosProfile>& mutable_profiles() {
       {"control", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}, false, {}},
       {"state", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}, false, {}},
       {"status", Reliability::reliable, Durability::transient_local, 64, {}, {}, false, {}},
+      // Reliable: on a loaded host a receiver's socket overflows now and
+      // then, and silence on this topic is how a lost stage is told.
       {"health",
-       Reliability::best_effort,
+       Reliability::reliable,
        Durability::volatile_,
        1,
        {},

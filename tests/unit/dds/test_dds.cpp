@@ -42,7 +42,7 @@ TEST(DdsConfig, DefaultIsLoopbackOnlyWithoutMulticast) {
 TEST(DdsQos, ProfilesByNameAndUnknownNames) {
   EXPECT_EQ(profile("status").durability, Durability::transient_local);
   EXPECT_EQ(profile("control").history_depth, 1);
-  EXPECT_EQ(profile("health").reliability, Reliability::best_effort);
+  EXPECT_EQ(profile("health").reliability, Reliability::reliable);
   EXPECT_THROW(profile("no_such_profile"), std::invalid_argument);
 }
 
