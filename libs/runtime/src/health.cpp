@@ -185,14 +185,21 @@ uint32_t HealthMonitor::silent_joints(const std::string& service, size_t joint_c
 
 std::vector<HealthMonitor::Instance> HealthMonitor::answering(
     const std::vector<std::string>& services, std::chrono::milliseconds max_age) const {
+  // Per service and joints, the instance heard last: a process killed
+  // moments ago may still be within `max_age` beside its restarted
+  // successor, and it is the successor that serves.
   const auto now = std::chrono::steady_clock::now();
-  std::vector<Instance> out;
+  std::map<std::pair<std::string, uint32_t>, const Entry*> newest;
   for (const auto& [key, e] : entries_) {
-    if (std::find(services.begin(), services.end(), e.service) != services.end() &&
-        e.state != ServiceState::stopping && now - e.received <= max_age) {
-      out.push_back(key);
+    if (std::find(services.begin(), services.end(), e.service) == services.end() ||
+        e.state == ServiceState::stopping || now - e.received > max_age) {
+      continue;
     }
+    const Entry*& best = newest[{e.service, e.joint_mask}];
+    if (best == nullptr || e.received > best->received) best = &e;
   }
+  std::vector<Instance> out;
+  for (const auto& [group, e] : newest) out.emplace_back(e->service, e->instance);
   return out;
 }
 

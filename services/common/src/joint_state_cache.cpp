@@ -16,7 +16,7 @@ dds::QosProfile state_reader_profile() {
 }  // namespace
 
 JointStateCache::JointStateCache(const dds::Participant& participant, const std::string& robot,
-                                 size_t joint_count)
+                                 size_t joint_count, Age age)
     : reader_(participant, runtime::topics::name(robot, runtime::topics::kJointState),
               state_reader_profile()),
       positions_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
@@ -25,7 +25,8 @@ JointStateCache::JointStateCache(const dds::Participant& participant, const std:
       received_(joint_count),
       state_ns_(joint_count, 0),
       braked_ns_(joint_count, 0),
-      stamp_ages_(joint_count) {}
+      stamp_ages_(joint_count),
+      age_(age) {}
 
 size_t JointStateCache::update() {
   const auto now = std::chrono::steady_clock::now();
@@ -36,11 +37,14 @@ size_t JointStateCache::update() {
     positions_[s.joint] = s.position_rad;
     velocities_[s.joint] = s.velocity;
     torques_[s.joint] = std::isfinite(s.motor_torque_nm) ? s.motor_torque_nm : 0.0;
-    // A state is as old as its stamp says (against the sender's clock
+    // By stamp, a state is as old as it says (against the sender's clock
     // offset): one that waited in a socket or the reader while this process
     // or the driver was stopped is not fresh when it is taken.
-    received_[s.joint] = now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                   stamp_ages_[s.joint].age(s.stamp.source_time_ns, now_ns));
+    received_[s.joint] =
+        age_ == Age::by_arrival
+            ? now
+            : now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        stamp_ages_[s.joint].age(s.stamp.source_time_ns, now_ns));
     state_ns_[s.joint] = s.stamp.source_time_ns;
     if (s.braked) braked_ns_[s.joint] = std::max(braked_ns_[s.joint], s.stamp.source_time_ns);
   });

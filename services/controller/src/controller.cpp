@@ -30,7 +30,8 @@ Controller::Controller(const runtime::ServiceContext& context)
       commands_(context.participant, topics::name(robot_.name(), topics::kMotorCommand),
                 dds::profile("control")),
       status_(context.participant, robot_.name(), "controller", joint_mask(context.joints)),
-      joint_states_(context.participant, robot_.name(), robot_.joint_count()),
+      joint_states_(context.participant, robot_.name(), robot_.joint_count(),
+                    JointStateCache::Age::by_stamp),
       hold_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()))),
       stages_(context.participant, robot_.name()),
       stage_timeout_(std::chrono::duration_cast<std::chrono::milliseconds>(

@@ -64,7 +64,8 @@ class HealthMonitor {
                                        std::chrono::milliseconds max_age) const;
   using Instance = std::pair<std::string, uint32_t>;  // service, PID
   // The instances of `services` that reported within `max_age` (and are not
-  // stopping): what a goal depends on, taken when it starts.
+  // stopping), the one heard last for each service and joint set: what a
+  // goal depends on, taken when it starts.
   [[nodiscard]] std::vector<Instance> answering(const std::vector<std::string>& services,
                                                 std::chrono::milliseconds max_age) const;
   // The first of `instances` silent for longer than `max_age` or stopping

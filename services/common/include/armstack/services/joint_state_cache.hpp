@@ -13,8 +13,14 @@ namespace armstack::services {
 
 class JointStateCache {
  public:
-  JointStateCache(const dds::Participant& participant, const std::string& robot,
-                  size_t joint_count);
+  // How a state's freshness is judged: from when it was taken here (is a
+  // driver alive?), or from its stamp (runtime::StampAge: how old is what
+  // it says?, for a controller, which must not act on a state that waited
+  // while it was stopped). A process starved of CPU takes states late: by
+  // arrival they stay fresh, by stamp they are as late as they are.
+  enum class Age { by_arrival, by_stamp };
+  JointStateCache(const dds::Participant& participant, const std::string& robot, size_t joint_count,
+                  Age age = Age::by_arrival);
   // Takes new samples. Returns the number taken.
   size_t update();
   // True when every joint in `joints` (all when empty) has a state newer than `max_age`.
@@ -27,8 +33,8 @@ class JointStateCache {
   // The instant joint `j`'s latest state describes (its stamp.source_time_ns,
   // wall clock, dds_time()); 0 when none has come yet.
   [[nodiscard]] int64_t state_time_ns(uint32_t j) const { return state_ns_[j]; }
-  // Age of joint `j`'s last state: since it was taken here plus how long it
-  // waited before (runtime::StampAge); max() when none has come yet.
+  // Age of joint `j`'s last state (by arrival or by stamp, as constructed);
+  // max() when none has come yet.
   [[nodiscard]] std::chrono::nanoseconds age(uint32_t j) const;
   // How old joint `j`'s state is at the instant `now` (steady clock) =
   // `now_ns` (wall clock), a control step's: now_ns - its stamp, but never
@@ -50,8 +56,9 @@ class JointStateCache {
   Eigen::VectorXd positions_, velocities_, torques_;
   std::vector<std::chrono::steady_clock::time_point> received_;
   std::vector<int64_t> state_ns_;
-  std::vector<int64_t> braked_ns_;             // newest braked state's instant, 0: none since taken
-  std::vector<runtime::StampAge> stamp_ages_;  // per joint: a driver per joint may be elsewhere
+  std::vector<int64_t> braked_ns_;  // newest braked state's instant, 0: none since taken
+  std::vector<runtime::StampAge> stamp_ages_;
+  Age age_;  // per joint: a driver per joint may be elsewhere
 };
 
 }  // namespace armstack::services
