@@ -19,11 +19,10 @@ function(armstack_add_library)
   armstack_warnings(armstack_${ARG_NAME})
 endfunction()
 
-# armstack_add_gtest(NAME <name> SOURCES ... DEPS ... [LABELS ...] [TIMEOUT s] [SERIAL])
-# One GoogleTest executable; every TEST becomes its own ctest entry. SERIAL:
-# each runs alone (a test that loads both cores by itself).
+# armstack_add_gtest(NAME <name> SOURCES ... DEPS ... [LABELS ...] [TIMEOUT s])
+# One GoogleTest executable; every TEST becomes its own ctest entry.
 function(armstack_add_gtest)
-  cmake_parse_arguments(ARG "SERIAL" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   armstack_warnings(${ARG_NAME})
@@ -33,11 +32,7 @@ function(armstack_add_gtest)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
-  set(serial FALSE)
-  if(ARG_SERIAL)
-    set(serial TRUE)
-  endif()
   gtest_discover_tests(${ARG_NAME}
     DISCOVERY_TIMEOUT 30
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} RUN_SERIAL ${serial})
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
 endfunction()

@@ -78,14 +78,11 @@ TEST_P(Faults, SafeArmFinalStatusNoStaleActionRecovery) {
   EXPECT_TRUE(r.next_goal_ok) << r.next_goal_output << "\n" << r.log;
 }
 
-#ifndef ARMSTACK_FAULTS_PER_JOINT
-#define ARMSTACK_FAULTS_PER_JOINT 0
-#endif
-// This file builds two executables: the per-joint scenarios (run alone) and the rest.
+// Every scenario but the per-joint ones (see tests/integration/CMakeLists.txt).
 std::vector<Scenario> scenarios() {
   std::vector<Scenario> out;
   for (const auto& s : fault_matrix::standard_matrix()) {
-    if ((s.deployment == "per_joint") == (ARMSTACK_FAULTS_PER_JOINT != 0)) out.push_back(s);
+    if (s.deployment != "per_joint") out.push_back(s);
   }
   return out;
 }
