@@ -199,6 +199,7 @@ std::vector<HealthMonitor::Instance> HealthMonitor::answering(
     if (best == nullptr || e.received > best->received) best = &e;
   }
   std::vector<Instance> out;
+  out.reserve(newest.size());
   for (const auto& [group, e] : newest) out.emplace_back(e->service, e->instance);
   return out;
 }

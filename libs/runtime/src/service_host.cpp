@@ -75,6 +75,7 @@ int run_services_main(int argc, char** argv, const std::string& program,
   std::vector<std::string> selected;
   if (selectable) {
     std::vector<std::string> names;
+    names.reserve(available.size());
     for (const auto& e : available) names.push_back(e.name);
     app.add_option("--services", selected,
                    "services to host in this process (default: every one that applies)")
