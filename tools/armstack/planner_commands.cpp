@@ -139,31 +139,20 @@ class PlannerSession {
     // The planner owns the goal: if it stops answering, nobody will end the
     // goal (or the program), so say so instead of waiting out the timeout.
     const auto stage_timeout = std::chrono::duration_cast<std::chrono::milliseconds>(
-        std::chrono::duration<double>(robot_ ? robot_->proto.watchdogs().stage_timeout_s() : 0.5));
-    auto planner_checks_from = Clock::now() + stage_timeout;
+        std::chrono::duration<double>(robot_ ? robot_->proto.watchdogs().stage_timeout_s() : 1.0));
     // The planner that has the goal: a restarted one does not know it.
     health_.update();
     const auto planners = health_.answering({"planner"}, stage_timeout);
-    auto last_check = Clock::now();
+    runtime::StageWatch watch("planner", stage_timeout);
     while (!final_status && Clock::now() < deadline) {
       waitset.wait(20ms);
       health_.update();
-      const auto now = Clock::now();
-      // After a stall of this process, the reports received meanwhile are queued still.
-      if (now - last_check > 200ms) planner_checks_from = now + stage_timeout;
-      last_check = now;
-      // A silence counts while other services are heard (this process may
-      // be the one starved of CPU), or when everything is silent for four
-      // stage timeouts (the whole deployment gone).
-      const auto others = health_.since_newest_other_than("planner");
-      const bool receiving = others <= 200ms || others >= 4 * stage_timeout;
-      if (now >= planner_checks_from && receiving &&
-          health_.first_silent(planners, stage_timeout) != nullptr) {
+      if (watch.lost(health_, planners, Clock::now()) != nullptr) {
+        const bool all_silent = health_.since_newest_other_than("planner") >= 4 * stage_timeout;
         armstack_GoalStatus lost{};
         lost.goal_id = id;
         lost.state = armstack_GOAL_ABORTED;
         lost.reason = armstack_REASON_STAGE_LOST;
-        const bool all_silent = others >= 4 * stage_timeout;
         const std::string text = fmt::format(
             "the planner stopped answering (no health report for {:.2f} s{}); the goal's end is "
             "unknown",

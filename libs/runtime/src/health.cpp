@@ -170,19 +170,6 @@ size_t HealthMonitor::ready_count(const std::string& service,
   return n;
 }
 
-uint32_t HealthMonitor::silent_joints(const std::string& service, size_t joint_count,
-                                      std::chrono::milliseconds max_age) const {
-  const auto now = std::chrono::steady_clock::now();
-  const uint32_t all = joint_count >= 32 ? ~0u : (1u << joint_count) - 1u;
-  uint32_t served = 0;
-  for (const auto& [key, e] : entries_) {
-    if (e.service != service || e.state == ServiceState::stopping || now - e.received > max_age)
-      continue;
-    served |= e.joint_mask == 0 ? all : e.joint_mask;
-  }
-  return all & ~served;
-}
-
 std::vector<HealthMonitor::Instance> HealthMonitor::answering(
     const std::vector<std::string>& services, std::chrono::milliseconds max_age) const {
   // Per service and joints, the instance heard last: a process killed
@@ -239,6 +226,18 @@ bool HealthMonitor::ready_for_all_joints(const std::string& service, size_t join
   }
   const uint32_t all = joint_count >= 32 ? ~0u : (1u << joint_count) - 1u;
   return (mask & all) == all;
+}
+
+const HealthMonitor::Entry* StageWatch::lost(const HealthMonitor& monitor,
+                                             const std::vector<HealthMonitor::Instance>& watched,
+                                             std::chrono::steady_clock::time_point now) {
+  using std::chrono::milliseconds;
+  if (last_call_ && now - *last_call_ > milliseconds(200)) judge_from_ = now + timeout_;
+  last_call_ = now;
+  if (watched.empty() || now < judge_from_) return nullptr;
+  const auto others = monitor.since_newest_other_than(self_);
+  if (others > milliseconds(200) && others < 4 * timeout_) return nullptr;
+  return monitor.first_silent(watched, timeout_);
 }
 
 }  // namespace armstack::runtime

@@ -34,8 +34,9 @@ Controller::Controller(const runtime::ServiceContext& context)
                     JointStateCache::Age::by_stamp),
       hold_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.joint_count()))),
       stages_(context.participant, robot_.name()),
-      stage_timeout_(std::chrono::duration_cast<std::chrono::milliseconds>(
-          std::chrono::duration<double>(robot_.proto.watchdogs().stage_timeout_s()))),
+      stage_watch_("controller",
+                   std::chrono::duration_cast<std::chrono::milliseconds>(
+                       std::chrono::duration<double>(robot_.proto.watchdogs().stage_timeout_s()))),
       realtime_(context.realtime),
       state_timeout_(std::chrono::duration_cast<std::chrono::nanoseconds>(
           std::chrono::duration<double>(robot_.proto.watchdogs().state_timeout_s()))),
@@ -200,7 +201,7 @@ bool Controller::start_pending(Clock::time_point now) {
   // (none when a test writes trajectories with no planner running).
   std::vector<std::string> sources = {"planner"};
   if (stage_of(goal_->source) == "ik") sources.emplace_back("ik");
-  goal_sources_ = stages_.answering(sources, stage_timeout_);
+  goal_sources_ = stages_.answering(sources, stage_watch_.timeout());
   goal_->start_wall_ns =
       dds_time() - std::chrono::duration_cast<std::chrono::nanoseconds>(now - goal_->start).count();
   return true;
@@ -367,14 +368,8 @@ void Controller::check_trajectory_source(Clock::time_point now) {
   // is. Judged only while this process has been running (a stall of its
   // own leaves the reports queued) and receives from others at all.
   stages_.update();
-  if (last_source_check_ && now - *last_source_check_ > 200ms) {
-    stage_checks_from_ = now + stage_timeout_;
-  }
-  last_source_check_ = now;
-  if (!goal_ || now < stage_checks_from_) return;
-  const auto others = stages_.since_newest_other_than("controller");
-  if (others > 200ms && others < 4 * stage_timeout_) return;
-  const auto* silent = stages_.first_silent(goal_sources_, stage_timeout_);
+  static const std::vector<runtime::HealthMonitor::Instance> kNothing;
+  const auto* silent = stage_watch_.lost(stages_, goal_ ? goal_sources_ : kNothing, now);
   if (silent == nullptr) return;
   const std::string lost = silent->service == "ik" ? "the ik service" : "the " + silent->service;
   if (lost.empty()) return;
@@ -385,7 +380,7 @@ void Controller::check_trajectory_source(Clock::time_point now) {
   status_.publish(id, armstack_GOAL_ABORTED, armstack_REASON_STAGE_LOST,
                   fmt::format("{} stopped answering (no health report for {:.2f} s): holding "
                               "position",
-                              lost, std::chrono::duration<double>(stage_timeout_).count()));
+                              lost, std::chrono::duration<double>(stage_watch_.timeout()).count()));
   log_->warn("goal {}: {} stopped answering, holding position", id, lost);
 }
 

@@ -74,7 +74,8 @@ Planner::Planner(const runtime::ServiceContext& context)
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
       downstream_(context.participant, robot_.name()),
       stage_timeout_(std::chrono::duration_cast<std::chrono::milliseconds>(
-          std::chrono::duration<double>(robot_.proto.watchdogs().stage_timeout_s()))) {
+          std::chrono::duration<double>(robot_.proto.watchdogs().stage_timeout_s()))),
+      stage_watch_("planner", stage_timeout_) {
   const auto& p = robot_.proto.planner();
   log_->info(
       "planner for {}: LIN and PTP moves, speed <= {} m/s, acceleration <= {} m/s^2, "
@@ -165,8 +166,10 @@ void Planner::watch_stages() {
   watched_ = downstream_.answering(services, stage_timeout_);
 }
 
-std::string Planner::lost_stage() const {
-  const auto* e = downstream_.first_silent(watched_, stage_timeout_);
+std::string Planner::lost_stage() {
+  static const std::vector<runtime::HealthMonitor::Instance> kNothing;
+  const auto* e =
+      stage_watch_.lost(downstream_, active_ || program_ ? watched_ : kNothing, Clock::now());
   if (e == nullptr) return {};
   const size_t n = robot_.joint_count();
   const std::string who = e->service == "motor_driver" ? "motor driver"
@@ -186,19 +189,6 @@ std::string Planner::lost_stage() const {
 }
 
 void Planner::check_stages() {
-  const auto now = Clock::now();
-  // A loop iteration this late means this process stalled: what the stages
-  // reported meanwhile may still be queued, so give them a stage timeout.
-  if (last_check_ && now - *last_check_ > 200ms) stage_checks_from_ = now + stage_timeout_;
-  last_check_ = now;
-  if ((!active_ && !program_) || now < stage_checks_from_) return;
-  // A silence counts while other services are heard: when nothing arrives
-  // at all, this process is more likely starved of CPU than every stage
-  // gone, so only a silence of four stage timeouts counts then.
-  if (downstream_.since_newest_other_than("planner") > 200ms &&
-      downstream_.since_newest_other_than("planner") < 4 * stage_timeout_) {
-    return;
-  }
   const std::string lost = lost_stage();
   if (lost.empty()) return;
   if (active_ && active_->is_stop && !program_) {

@@ -57,11 +57,6 @@ class HealthMonitor {
   [[nodiscard]] bool ready_for_all_joints(
       const std::string& service, size_t joint_count,
       std::chrono::milliseconds max_age = std::chrono::milliseconds(1000)) const;
-  // Joints 0..count-1 that no instance of `service` heard within `max_age`
-  // serves (any state but stopping): a bit per joint, 0 when all are served.
-  // A service that serves no joints (planner, ik) answers for all of them.
-  [[nodiscard]] uint32_t silent_joints(const std::string& service, size_t joint_count,
-                                       std::chrono::milliseconds max_age) const;
   using Instance = std::pair<std::string, uint32_t>;  // service, PID
   // The instances of `services` that reported within `max_age` (and are not
   // stopping), the one heard last for each service and joint set: what a
@@ -90,6 +85,30 @@ class HealthMonitor {
   dds::Reader<armstack_ServiceHealth> reader_;
   std::map<std::pair<std::string, uint32_t>, Entry> entries_;
   std::set<dds_instance_handle_t> heard_;  // writers a sample came from
+};
+
+// Whether a watched instance's silence means it stopped answering, judged
+// from one process's view: not within a stage timeout after a stall of this
+// process (over 200 ms between checks: what arrived meanwhile may be queued
+// still), and only while services other than `self` are heard (a process
+// that hears nobody is more likely starved of CPU than surrounded by dead
+// ones), unless everything has been silent for four stage timeouts.
+class StageWatch {
+ public:
+  StageWatch(std::string self, std::chrono::milliseconds timeout)
+      : self_(std::move(self)), timeout_(timeout) {}
+  // Call at every check, with nothing to watch too (a gap between calls is
+  // a stall); the first of `watched` that stopped answering, or nullptr.
+  const HealthMonitor::Entry* lost(const HealthMonitor& monitor,
+                                   const std::vector<HealthMonitor::Instance>& watched,
+                                   std::chrono::steady_clock::time_point now);
+  [[nodiscard]] std::chrono::milliseconds timeout() const { return timeout_; }
+
+ private:
+  std::string self_;
+  std::chrono::milliseconds timeout_;
+  std::chrono::steady_clock::time_point judge_from_{};
+  std::optional<std::chrono::steady_clock::time_point> last_call_;
 };
 
 }  // namespace armstack::runtime

@@ -88,9 +88,7 @@ class Controller final : public runtime::Service {
   // The other stages' health: a goal whose planner or ik stops answering
   // is held (check_trajectory_source).
   runtime::HealthMonitor stages_;
-  std::chrono::milliseconds stage_timeout_;
-  std::chrono::steady_clock::time_point stage_checks_from_{};
-  std::optional<std::chrono::steady_clock::time_point> last_source_check_;
+  runtime::StageWatch stage_watch_;
   std::vector<runtime::HealthMonitor::Instance> goal_sources_;  // planner (and ik) of goal_
   // The stage ("planner", "ik") of each trajectory writer seen, from its USER_DATA.
   std::map<dds_instance_handle_t, std::string> source_stages_;

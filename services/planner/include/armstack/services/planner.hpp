@@ -70,8 +70,9 @@ class Planner final : public runtime::Service {
   // gripper step) that sent no health report for the stage timeout has
   // stopped answering: stop_active() naming it.
   void check_stages();
-  // What stopped answering, as a sentence; empty when every stage answers.
-  [[nodiscard]] std::string lost_stage() const;
+  // What stopped answering, as a sentence; empty when every stage answers
+  // (or nothing is active). Called every loop iteration.
+  [[nodiscard]] std::string lost_stage();
   // The instances (service, pid) the active motion or program step depends
   // on, as answering now: taken when it starts.
   void watch_stages();
@@ -121,10 +122,7 @@ class Planner final : public runtime::Service {
   uint64_t plan_seq_ = static_cast<uint64_t>(dds_time() / 1000);
   std::optional<ProgramRun> program_;
   std::chrono::milliseconds stage_timeout_;
-  // After a stall of this process the reports that arrived meanwhile are
-  // still queued: stages are judged again only from this instant.
-  std::chrono::steady_clock::time_point stage_checks_from_{};
-  std::optional<std::chrono::steady_clock::time_point> last_check_;
+  runtime::StageWatch stage_watch_;
 };
 
 }  // namespace armstack::services
