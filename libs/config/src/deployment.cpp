@@ -28,10 +28,14 @@ std::filesystem::path resolve_next_to(const std::filesystem::path& deployment,
 }
 
 LoadedDeployment load_deployment(const std::filesystem::path& path) {
+  return parse_deployment(read_text_file(path), path);
+}
+
+LoadedDeployment parse_deployment(const std::string& text, const std::filesystem::path& path) {
   LoadedDeployment d;
   d.path = path;
   google::protobuf::TextFormat::ParseInfoTree tree;
-  parse_text_file(path, d.proto, &tree);
+  parse_text(text, path.string(), d.proto, &tree);
   const SourceMap map(path.string(), &tree);
   std::string problems;
   const auto add = [&](const std::string& where, const std::string& what) {

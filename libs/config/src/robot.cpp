@@ -176,9 +176,10 @@ void validate(const RobotConfig& robot, const SourceMap& map) {
                        (r.has_five_bar() ? "l1, l2, l3, l4" : "upper arm, forearm") + "), found " +
                        std::to_string(l.link_mass_kg_size()));
     }
-    for (double m : l.link_mass_kg()) {
+    for (int i = 0; i < l.link_mass_kg_size(); ++i) {
+      const double m = l.link_mass_kg(i);
       if (!(m >= 0) || !std::isfinite(m)) {
-        problems.add(load_map.where(l, "link_mass_kg"),
+        problems.add(load_map.where(l, "link_mass_kg", i),
                      "load.link_mass_kg must be >= 0, got " + num(m));
       }
     }

@@ -2,6 +2,7 @@
 
 #include <google/protobuf/io/tokenizer.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -44,7 +45,16 @@ const google::protobuf::FieldDescriptor* field_of(const google::protobuf::Messag
 std::string SourceMap::where(const google::protobuf::Message& message, const std::string& field,
                              int index) const {
   if (tree_ != nullptr) {
-    const auto location = tree_->GetLocation(field_of(message, field), index);
+    // protobuf aborts the process on an index that does not fit the field:
+    // a repeated field needs one of its elements, a singular one -1.
+    const auto* descriptor = field_of(message, field);
+    if (descriptor->is_repeated()) {
+      const int size = message.GetReflection()->FieldSize(message, descriptor);
+      if (index < 0 || index >= size) return file_;
+    } else {
+      index = -1;
+    }
+    const auto location = tree_->GetLocation(descriptor, index);
     if (location.line >= 0) {
       return file_ + ":" + std::to_string(location.line + 1) + ":" +
              std::to_string(location.column + 1);
@@ -55,9 +65,16 @@ std::string SourceMap::where(const google::protobuf::Message& message, const std
 
 SourceMap SourceMap::nested(const google::protobuf::Message& message, const std::string& field,
                             int index) const {
-  const google::protobuf::TextFormat::ParseInfoTree* child =
-      tree_ == nullptr ? nullptr : tree_->GetTreeForNested(field_of(message, field), index);
-  return {file_, child};
+  if (tree_ == nullptr) return {file_, nullptr};
+  const auto* descriptor = field_of(message, field);
+  if (descriptor->is_repeated()) {
+    // As in where(): an index outside the field would abort in protobuf.
+    const int size = message.GetReflection()->FieldSize(message, descriptor);
+    if (index < 0 || index >= size) return {file_, nullptr};
+  } else {
+    index = -1;
+  }
+  return {file_, tree_->GetTreeForNested(descriptor, index)};
 }
 
 void parse_text(const std::string& text, const std::string& file,
@@ -73,15 +90,31 @@ void parse_text(const std::string& text, const std::string& file,
   }
 }
 
-void parse_text_file(const std::filesystem::path& path, google::protobuf::Message& message,
-                     google::protobuf::TextFormat::ParseInfoTree* tree) {
+std::string read_text_file(const std::filesystem::path& path) {
+  // A device or a pipe named as a config (a reference in a deployment, a
+  // typo) would be read without end; a config is a small text file.
+  constexpr std::uintmax_t kMaxConfigBytes = 16u << 20;
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    throw ConfigError(path.string() + ": not a regular file (give the path of a .pbtxt file)");
+  }
+  if (!ec && std::filesystem::is_regular_file(status) &&
+      std::filesystem::file_size(path, ec) > kMaxConfigBytes) {
+    throw ConfigError(path.string() + ": larger than 16 MiB, which no config is (wrong file?)");
+  }
   std::ifstream in(path);
   if (!in) {
     throw ConfigError(path.string() + ": cannot open (does the file exist and is it readable?)");
   }
   std::ostringstream text;
   text << in.rdbuf();
-  parse_text(text.str(), path.string(), message, tree);
+  return text.str();
+}
+
+void parse_text_file(const std::filesystem::path& path, google::protobuf::Message& message,
+                     google::protobuf::TextFormat::ParseInfoTree* tree) {
+  parse_text(read_text_file(path), path.string(), message, tree);
 }
 
 }  // namespace armstack::config

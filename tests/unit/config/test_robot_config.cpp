@@ -48,6 +48,20 @@ TEST(RobotConfig, SyntaxErrorNamesFileLineAndColumn) {
   EXPECT_EQ(msg.rfind("test.pbtxt:2:", 0), 0u) << msg;
 }
 
+// A device named as a config would be read without end: refused by name.
+TEST(RobotConfig, ADeviceOrAFolderIsNoConfig) {
+  for (const char* path : {"/dev/zero", "/tmp"}) {
+    try {
+      (void)load_robot(path);
+      ADD_FAILURE() << path << " was read as a robot config";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(path) + ": not a regular file"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(RobotConfig, UnknownFieldNamesFileLineAndColumn) {
   const std::string msg = message_of("name: \"arm3r\"\n\n  elbow_size: 3\n");
   EXPECT_EQ(msg.rfind("test.pbtxt:3:", 0), 0u) << msg;  // protobuf: column after the name

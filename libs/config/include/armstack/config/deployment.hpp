@@ -36,6 +36,9 @@ struct LoadedDeployment {
 // one, joints served twice, and services missing for a robot (every robot
 // needs a planner, an ik, controllers and drivers for all its joints).
 LoadedDeployment load_deployment(const std::filesystem::path& path);
+// The same for text read elsewhere; `path` is where it stands for (messages,
+// and the folder its robot references are resolved from).
+LoadedDeployment parse_deployment(const std::string& text, const std::filesystem::path& path);
 
 // Where a deployment's robot or file reference points: relative to the
 // deployment file's folder, else the robot search path.

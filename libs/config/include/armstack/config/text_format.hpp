@@ -35,6 +35,10 @@ void parse_text(const std::string& text, const std::string& file,
                 google::protobuf::Message& message,
                 google::protobuf::TextFormat::ParseInfoTree* tree = nullptr);
 
+// A config file's text; ConfigError when it cannot be read, is not a
+// regular file or is larger than any config (16 MiB).
+std::string read_text_file(const std::filesystem::path& path);
+
 // Reads and parses a file; ConfigError when it cannot be read or parsed.
 void parse_text_file(const std::filesystem::path& path, google::protobuf::Message& message,
                      google::protobuf::TextFormat::ParseInfoTree* tree = nullptr);
