@@ -14,6 +14,3 @@ target_include_directories(test_log PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The layout test decompresses chunks with zstd itself.
 target_link_libraries(test_log PRIVATE PkgConfig::ZSTD)
 
-if(ARMSTACK_BUILD_FUZZERS)
-  include(${PROJECT_SOURCE_DIR}/tests/fuzz/fuzzers.cmake)
-endif()
