@@ -1,5 +1,7 @@
 #include "armstack/services/joint_state_cache.hpp"
 
+#include <spdlog/fmt/fmt.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -32,8 +34,22 @@ size_t JointStateCache::update() {
   const auto now = std::chrono::steady_clock::now();
   const int64_t now_ns = dds_time();
   return reader_.take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
-    if (s.joint >= received_.size()) return;  // another robot's joint count: ignore
-    if (!std::isfinite(s.position_rad) || !std::isfinite(s.velocity)) return;  // never trust NaN
+    if (s.joint >= received_.size()) {
+      return refuse(
+          fmt::format("joint state for joint {}, which this robot does not have", s.joint));
+    }
+    if (!std::isfinite(s.position_rad) || !std::isfinite(s.velocity)) {
+      return refuse(fmt::format("joint {}: state with NaN or infinite values", s.joint));
+    }
+    if (s.stamp.source_time_ns > now_ns + std::chrono::nanoseconds(kMaxAhead).count()) {
+      return refuse(fmt::format("joint {}: state stamped {:.1f} s ahead of this clock", s.joint,
+                                static_cast<double>(s.stamp.source_time_ns - now_ns) * 1e-9));
+    }
+    if (s.stamp.source_time_ns < state_ns_[s.joint]) {
+      return refuse(
+          fmt::format("joint {}: state {:.1f} ms older than the last one", s.joint,
+                      static_cast<double>(state_ns_[s.joint] - s.stamp.source_time_ns) * 1e-6));
+    }
     positions_[s.joint] = s.position_rad;
     velocities_[s.joint] = s.velocity;
     torques_[s.joint] = std::isfinite(s.motor_torque_nm) ? s.motor_torque_nm : 0.0;
@@ -48,6 +64,14 @@ size_t JointStateCache::update() {
     state_ns_[s.joint] = s.stamp.source_time_ns;
     if (s.braked) braked_ns_[s.joint] = std::max(braked_ns_[s.joint], s.stamp.source_time_ns);
   });
+}
+
+void JointStateCache::refuse(const std::string& why) {
+  if (log_) {
+    refusals_.warn(*log_, why);
+  } else {
+    refusals_.count();
+  }
 }
 
 std::chrono::nanoseconds JointStateCache::age(uint32_t j) const {

@@ -8,6 +8,7 @@
 #include "armstack/dds/listener.hpp"
 #include "armstack/runtime/fixed_rate_loop.hpp"
 #include "armstack/runtime/topics.hpp"
+#include "armstack/services/intake_limits.hpp"
 
 namespace armstack::services {
 
@@ -19,6 +20,8 @@ namespace {
 double seconds(Clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
+// Room beyond a joint's range for a plan's rounding at the limit.
+constexpr double kLimitSlack_rad = 1e-3;
 }  // namespace
 
 Controller::Controller(const runtime::ServiceContext& context)
@@ -46,6 +49,7 @@ Controller::Controller(const runtime::ServiceContext& context)
               std::chrono::duration<double>(robot_.proto.watchdogs().command_timeout_s())))),
       load_model_(ArmLoad::from_config(robot_, robot_.proto.load().controller_model_scale())),
       started_(Clock::now()) {
+  joint_states_.log_refusals_to(log_);
   if (!context.control_log.empty()) {
     control_log_ = std::make_unique<ControlLog>(context.control_log, robot_.path.string(), joints_,
                                                 robot_.proto.control_rate_hz());
@@ -107,8 +111,28 @@ void Controller::take_trajectories(Clock::time_point now) {
   trajectories_.take_each([&](const armstack_JointTrajectory& t, const dds_sample_info_t& info) {
     const uint32_t points = t.time_from_start_s._length;
     const uint32_t dof = t.joint_count;
-    if (dof != robot_.joint_count() || t.positions._length != points * dof ||
-        t.velocities._length != points * dof || t.accelerations._length != points * dof) {
+    // Only the planner and the ik plan motions: a trajectory from any other
+    // writer (a stray tool, a hostile peer) is refused, never tracked.
+    const std::string& stage = stage_of(info.publication_handle);
+    if (stage != "planner" && stage != "ik") {
+      foreign_trajectories_.warn(
+          *log_, fmt::format("goal {}: joint trajectory from a writer that is neither the planner "
+                             "nor the ik, refused",
+                             t.goal_id));
+      return;
+    }
+    if (points > kMaxTrajectoryPoints) {
+      log_->warn("goal {}: joint trajectory of {} points refused (at most {})", t.goal_id, points,
+                 kMaxTrajectoryPoints);
+      status_.publish(
+          t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INVALID_GOAL,
+          fmt::format("joint trajectory of {} points; at most {}", points, kMaxTrajectoryPoints));
+      return;
+    }
+    // uint64_t: points * dof of a hostile sample must not wrap to a match.
+    const uint64_t cells = uint64_t{points} * dof;
+    if (dof != robot_.joint_count() || t.positions._length != cells ||
+        t.velocities._length != cells || t.accelerations._length != cells) {
       log_->warn("goal {}: malformed joint trajectory ({} points, {} joints), ignored", t.goal_id,
                  points, dof);
       status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
@@ -151,6 +175,19 @@ void Controller::take_trajectories(Clock::time_point now) {
       if (!std::isfinite(trajectory.duration()) || trajectory.duration() > 3600.0) {
         throw std::invalid_argument("duration must be finite and at most an hour");
       }
+      // The arm follows only what stays within its joints' ranges.
+      for (Eigen::Index j = 0; j < cols; ++j) {
+        const auto& limits = robot_.proto.joints(static_cast<int>(j)).limits();
+        const auto column = Eigen::Map<const RowMajor>(t.positions._buffer, rows, cols).col(j);
+        if (limits.has_min_rad() && column.minCoeff() < limits.min_rad() - kLimitSlack_rad) {
+          throw std::invalid_argument(fmt::format("joint {} goes to {:g} rad, below its limit {:g}",
+                                                  j, column.minCoeff(), limits.min_rad()));
+        }
+        if (limits.has_max_rad() && column.maxCoeff() > limits.max_rad() + kLimitSlack_rad) {
+          throw std::invalid_argument(fmt::format("joint {} goes to {:g} rad, above its limit {:g}",
+                                                  j, column.maxCoeff(), limits.max_rad()));
+        }
+      }
       newest_plan_ = std::max(newest_plan_, t.plan_seq);
       if (pending_) {
         status_.publish(pending_->id, armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
@@ -158,7 +195,6 @@ void Controller::take_trajectories(Clock::time_point now) {
       }
       pending_ = ActiveGoal{t.goal_id, std::move(trajectory),  start, 0, std::nullopt,
                             0.0,       info.publication_handle};
-      (void)stage_of(info.publication_handle);
     } catch (const std::invalid_argument& e) {
       status_.publish(t.goal_id, armstack_GOAL_ABORTED, armstack_REASON_INTERNAL,
                       std::string("bad joint trajectory: ") + e.what());

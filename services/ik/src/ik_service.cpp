@@ -2,8 +2,11 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include <cmath>
+
 #include "armstack/dds/listener.hpp"
 #include "armstack/runtime/topics.hpp"
+#include "armstack/services/intake_limits.hpp"
 
 namespace armstack::services {
 
@@ -27,6 +30,7 @@ IkService::IkService(const runtime::ServiceContext& context)
       status_(context.participant, robot_.name(), "ik"),
       joint_states_(context.participant, robot_.name(), robot_.joint_count()),
       downstream_(context.participant, robot_.name()) {
+  joint_states_.log_refusals_to(log_);
   log_->info("ik for {} ({} joints): nearest-branch closed-form solutions with rates",
              robot_.name(), robot_.joint_count());
 }
@@ -78,10 +82,23 @@ void IkService::answer(const armstack_IkRequest& request) {
 void IkService::convert(const armstack_CartesianTrajectory& trajectory) {
   const uint32_t n = trajectory.points._length;
   const auto dof = static_cast<size_t>(kinematics_->dof());
-  if (n == 0) {
-    status_.publish(trajectory.goal_id, armstack_GOAL_REJECTED, armstack_REASON_INVALID_GOAL,
-                    "empty Cartesian trajectory");
-    return;
+  const auto refuse = [&](const std::string& text) {
+    log_->warn("goal {} rejected: {}", trajectory.goal_id, text);
+    status_.publish(trajectory.goal_id, armstack_GOAL_REJECTED, armstack_REASON_INVALID_GOAL, text);
+  };
+  if (n == 0) return refuse("empty Cartesian trajectory");
+  // The planner samples every 10 ms; an hour of motion is far more than any
+  // plan, and the bound keeps a hostile peer's sequence from costing memory.
+  if (n > kMaxTrajectoryPoints) {
+    return refuse(
+        fmt::format("Cartesian trajectory of {} points; at most {}", n, kMaxTrajectoryPoints));
+  }
+  for (uint32_t i = 0; i < n; ++i) {
+    const double t = trajectory.points._buffer[i].time_from_start_s;
+    if (!std::isfinite(t) ||
+        (i == 0 ? t != 0.0 : !(t > trajectory.points._buffer[i - 1].time_from_start_s))) {
+      return refuse(fmt::format("point {}: time {:g} s; times must start at 0 and increase", i, t));
+    }
   }
   std::vector<double> times(n), positions(n * dof), velocities(n * dof), accelerations(n * dof);
   // The planner's seed makes this the same branch it validated; without

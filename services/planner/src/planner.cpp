@@ -46,7 +46,34 @@ std::vector<double> row_major(const Eigen::MatrixXd& m) {
   return out;
 }
 
+// What a goal's enums may hold; empty when all are known, else the problem.
+std::string unknown_enums(armstack_MotionType motion, armstack_TimeLawType law,
+                          std::optional<armstack_TrajectoryMode> mode) {
+  if (motion != armstack_MOTION_LIN && motion != armstack_MOTION_PTP) {
+    return fmt::format("unknown motion type {} (0 LIN, 1 PTP)", static_cast<int>(motion));
+  }
+  if (law != armstack_LAW_QUINTIC && law != armstack_LAW_TRAPEZOIDAL &&
+      law != armstack_LAW_SCURVE) {
+    return fmt::format("unknown time law {} (0 quintic, 1 trapezoidal, 2 S-curve)",
+                       static_cast<int>(law));
+  }
+  if (mode && *mode != armstack_TRAJ_STRETCH && *mode != armstack_TRAJ_REJECT) {
+    return fmt::format("unknown trajectory mode {} (0 stretch, 1 reject)", static_cast<int>(*mode));
+  }
+  return {};
+}
+
 }  // namespace
+
+bool Planner::RecentIds::insert(uint64_t id) {
+  if (!set_.insert(id).second) return false;
+  order_.push_back(id);
+  if (order_.size() > kRemembered) {
+    set_.erase(order_.front());
+    order_.pop_front();
+  }
+  return true;
+}
 
 Planner::Planner(const runtime::ServiceContext& context)
     : robot_(context.robot),
@@ -76,6 +103,7 @@ Planner::Planner(const runtime::ServiceContext& context)
       stage_timeout_(std::chrono::duration_cast<std::chrono::milliseconds>(
           std::chrono::duration<double>(robot_.proto.watchdogs().stage_timeout_s()))),
       stage_watch_("planner", stage_timeout_) {
+  joint_states_.log_refusals_to(log_);
   const auto& p = robot_.proto.planner();
   log_->info(
       "planner for {}: LIN and PTP moves, speed <= {} m/s, acceleration <= {} m/s^2, "
@@ -122,9 +150,26 @@ void Planner::run(const runtime::StopSource& stop) {
       goals_.handle(),
       [this] {
         const std::lock_guard lock(mutex_);
-        goals_.take_each([&](const armstack_GoalPose& g, const dds_sample_info_t&) {
+        // Only the newest goal of a burst is planned: each would replace the
+        // one before, and a flood must not queue work without bound.
+        std::vector<armstack_GoalPose> burst;
+        goals_.take_each(
+            [&](const armstack_GoalPose& g, const dds_sample_info_t&) { burst.push_back(g); });
+        for (size_t i = 0; i + 1 < burst.size(); ++i) {
+          const auto& g = burst[i];
+          if (!known_ids_.insert(g.goal_id)) continue;  // reused: answered with the newest
+          status_.publish(
+              g.goal_id, armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
+              fmt::format("replaced by goal {} before it was planned", burst.back().goal_id));
+        }
+        if (burst.size() > 1) {
+          bursts_.warn(*log_, fmt::format("{} goals at once: only the newest, {}, is planned",
+                                          burst.size(), burst.back().goal_id));
+        }
+        if (!burst.empty()) {
+          const auto& g = burst.back();
           guarded(g.goal_id, "goal", [&] { on_goal(g); });
-        });
+        }
       },
       [this](const std::string& e) { log_->error("goal intake: {}", e); });
   dds::WaitSet waitset(participant_);
@@ -320,6 +365,16 @@ void Planner::publish(const MoveRequest& move, const planning::PlannedMotion& pl
 }
 
 void Planner::on_goal(const armstack_GoalPose& goal) {
+  if (!known_ids_.insert(goal.goal_id)) {
+    // Its statuses would be mistaken for the earlier goal's.
+    reject(goal.goal_id, armstack_REASON_INVALID_GOAL,
+           fmt::format("goal id {} was already used; give every goal a new id", goal.goal_id));
+    return;
+  }
+  if (const auto bad = unknown_enums(goal.motion, goal.time_law, goal.mode); !bad.empty()) {
+    reject(goal.goal_id, armstack_REASON_INVALID_GOAL, bad);
+    return;
+  }
   if (program_) {
     end_program(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
                 fmt::format("replaced by goal {}", goal.goal_id));
@@ -339,7 +394,8 @@ void Planner::on_goal(const armstack_GoalPose& goal) {
 void Planner::on_cancel(const armstack_CancelRequest& cancel) {
   const uint64_t target = program_ ? program_->id : (active_ ? active_->id : 0);
   if (target == 0 || (cancel.goal_id != 0 && cancel.goal_id != target)) {
-    log_->info("cancel of goal {}: nothing active to stop", cancel.goal_id);
+    idle_cancels_.warn(*log_,
+                       fmt::format("cancel of goal {}: nothing active to stop", cancel.goal_id));
     return;
   }
   stop_active(armstack_REASON_CANCELED, "canceled");
@@ -426,13 +482,43 @@ void Planner::on_gripper(const armstack_GripperState& g) {
 }
 
 void Planner::on_program(const armstack_Program& p) {
-  if (program_) {
-    end_program(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
-                fmt::format("replaced by program {}", p.program_id));
+  // A bad program is refused before it replaces the running one.
+  if (!known_ids_.insert(p.program_id)) {
+    reject(
+        p.program_id, armstack_REASON_INVALID_GOAL,
+        fmt::format("program id {} was already used; give every program a new id", p.program_id));
+    return;
   }
   if (p.steps._length == 0) {
     reject(p.program_id, armstack_REASON_BAD_PROGRAM, "program has no steps");
     return;
+  }
+  if (p.steps._length > kMaxProgramSteps) {
+    reject(p.program_id, armstack_REASON_BAD_PROGRAM,
+           fmt::format("program has {} steps; at most {}", p.steps._length, kMaxProgramSteps));
+    return;
+  }
+  for (uint32_t i = 0; i < p.steps._length; ++i) {
+    const armstack_ProgramStep& step = p.steps._buffer[i];
+    std::string bad;
+    if (step.type == armstack_STEP_MOVE) {
+      bad = unknown_enums(step.motion, step.time_law, std::nullopt);
+    } else if (step.type != armstack_STEP_GRIPPER && step.type != armstack_STEP_WAIT) {
+      bad = fmt::format("unknown step type {} (0 move, 1 gripper, 2 wait)",
+                        static_cast<int>(step.type));
+    } else if (step.type == armstack_STEP_WAIT &&
+               !(std::isfinite(step.duration_s) && step.duration_s >= 0 &&
+                 step.duration_s <= 3600)) {
+      bad = fmt::format("a wait of {:g} s; give 0 to 3600 s", step.duration_s);
+    }
+    if (!bad.empty()) {
+      reject(p.program_id, armstack_REASON_BAD_PROGRAM, fmt::format("step {}: {}", i + 1, bad));
+      return;
+    }
+  }
+  if (program_) {
+    end_program(armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
+                fmt::format("replaced by program {}", p.program_id));
   }
   ProgramRun run;
   run.id = p.program_id;

@@ -31,6 +31,8 @@ class ThrottledLog {
     last_ = now;
     since_last_ = 0;
   }
+  // Counts one rejection where nothing is logged.
+  void count() { ++total_; }
   [[nodiscard]] uint64_t total() const { return total_; }
 
  private:

@@ -4,10 +4,13 @@
 // reported for one tick) is still seen.
 #include <Eigen/Core>
 #include <chrono>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "armstack/dds/topic.hpp"
 #include "armstack/runtime/stamp_age.hpp"
+#include "armstack/runtime/throttled_log.hpp"
 
 namespace armstack::services {
 
@@ -50,8 +53,17 @@ class JointStateCache {
   // `braked` set whose instant is at or after `since_ns` (wall clock).
   [[nodiscard]] bool take_braked_since(uint32_t j, int64_t since_ns);
   [[nodiscard]] dds::Reader<armstack_JointState>& reader() { return reader_; }
+  // States that are never used: for a joint the robot does not have, with
+  // NaN or infinite values, stamped more than kMaxAhead ahead of this
+  // clock, or older than the joint's last state (a late or replayed one
+  // would roll the arm back). Counted; logged at most once a second to
+  // `log` once given.
+  static constexpr std::chrono::seconds kMaxAhead{5};
+  void log_refusals_to(std::shared_ptr<spdlog::logger> log) { log_ = std::move(log); }
+  [[nodiscard]] uint64_t refused() const { return refusals_.total(); }
 
  private:
+  void refuse(const std::string& why);
   dds::Reader<armstack_JointState> reader_;
   Eigen::VectorXd positions_, velocities_, torques_;
   std::vector<std::chrono::steady_clock::time_point> received_;
@@ -59,6 +71,8 @@ class JointStateCache {
   std::vector<int64_t> braked_ns_;  // newest braked state's instant, 0: none since taken
   std::vector<runtime::StampAge> stamp_ages_;
   Age age_;  // per joint: a driver per joint may be elsewhere
+  std::shared_ptr<spdlog::logger> log_;
+  runtime::ThrottledLog refusals_;
 };
 
 }  // namespace armstack::services

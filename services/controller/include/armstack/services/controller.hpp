@@ -13,6 +13,7 @@
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/pi_mutex.hpp"
 #include "armstack/runtime/service.hpp"
+#include "armstack/runtime/throttled_log.hpp"
 #include "armstack/services/arm_load.hpp"
 #include "armstack/services/control_log.hpp"
 #include "armstack/services/goal_status.hpp"
@@ -92,6 +93,7 @@ class Controller final : public runtime::Service {
   std::vector<runtime::HealthMonitor::Instance> goal_sources_;  // planner (and ik) of goal_
   // The stage ("planner", "ik") of each trajectory writer seen, from its USER_DATA.
   std::map<dds_instance_handle_t, std::string> source_stages_;
+  runtime::ThrottledLog foreign_trajectories_;
   const std::string& stage_of(dds_instance_handle_t writer);
   uint64_t newest_plan_ = 0;                 // plans with a lower plan_seq arrived late: dropped
   trajectory::JointSample reference_;        // at the command's instant

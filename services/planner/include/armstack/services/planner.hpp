@@ -4,13 +4,16 @@
 // the controller as joint trajectories. A new goal takes over from the
 // reference the controller follows at that instant (continuous velocity).
 #include <chrono>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <unordered_set>
 
 #include "armstack/planning/motion_planner.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/service.hpp"
+#include "armstack/runtime/throttled_log.hpp"
 #include "armstack/services/goal_status.hpp"
 #include "armstack/services/joint_state_cache.hpp"
 #include "armstack/trajectory/sampled.hpp"
@@ -95,7 +98,23 @@ class Planner final : public runtime::Service {
   template <class Fn>
   void guarded(uint64_t id, const char* what, Fn&& fn);
 
+  // The ids of the last goals and programs: a reused id is refused (its
+  // statuses would be taken for the earlier goal's).
+  class RecentIds {
+   public:
+    static constexpr size_t kRemembered = 4096;
+    bool insert(uint64_t id);  // false when `id` is among the remembered
+
+   private:
+    std::unordered_set<uint64_t> set_;
+    std::deque<uint64_t> order_;
+  };
+  // A program longer than this is refused (a hostile or broken peer's).
+  static constexpr uint32_t kMaxProgramSteps = 10000;
+
   std::mutex mutex_;  // the loop thread and the goal listener share the members below
+  RecentIds known_ids_;
+  runtime::ThrottledLog bursts_, idle_cancels_;
   const config::RobotConfig& robot_;
   std::shared_ptr<spdlog::logger> log_;
   planning::MotionPlanner planner_;
