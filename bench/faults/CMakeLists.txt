@@ -10,4 +10,4 @@ target_link_libraries(bench_faults PRIVATE armstack_bench_support armstack::faul
   nlohmann_json::nlohmann_json CLI11::CLI11)
 armstack_warnings(bench_faults)
 add_dependencies(bench_faults armstack armstack_planner armstack_ik armstack_controller
-  armstack_motor_driver armstack_gripper armstack_allinone)
+  armstack_motor_driver armstack_gripper armstack_allinone armstack_logger)

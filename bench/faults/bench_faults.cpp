@@ -64,12 +64,21 @@ static int run(int argc, char** argv) {
     row["stale_success"] = r.stale_success;
     row["moved_after_resume_rad"] = r.moved_after_resume_rad;
     row["next_goal_ok"] = r.next_goal_ok;
+    row["recordings"] = r.recordings;
+    row["recording_lost_ms"] = optional_number(r.recording_lost_ms);
+    row["recording_error"] = r.recording_error;
     const bool has_client = s.moment != fm::Moment::idle;
-    const bool safe =
-        s.deployment == "all_in_one" || (r.safe_ms && *r.safe_ms < fm::safe_bound_ms(s));
+    // The logger: nothing to make safe, the goal must succeed, the
+    // recording lose no more than the open chunk.
+    const bool safe = s.goal_continues || s.deployment == "all_in_one" ||
+                      (r.safe_ms && *r.safe_ms < fm::safe_bound_ms(s));
     const bool final =
-        !has_client || (r.final_state == "aborted" && r.final_reason == "stage_lost" &&
-                        r.status_ms && *r.status_ms < fm::status_bound_ms(s));
+        s.goal_continues
+            ? r.final_state == "succeeded" && r.recording_error.empty() &&
+                  (s.fault != fm::Fault::kill ||
+                   (r.recording_lost_ms && *r.recording_lost_ms < fm::recording_loss_bound_ms()))
+            : !has_client || (r.final_state == "aborted" && r.final_reason == "stage_lost" &&
+                              r.status_ms && *r.status_ms < fm::status_bound_ms(s));
     row["safe"] = safe;
     row["final"] = final;
     all_safe_and_final = all_safe_and_final && safe && final && r.setup_error.empty();

@@ -10,6 +10,8 @@
 //    the arm does not move by itself;
 //  - a recovery: a killed process is restarted and the next goal succeeds;
 //    after a crash loop the next goal is refused at once, with the reason.
+// A process off the control path (the logger) must not disturb the move at
+// all; a killed logger loses at most its open chunk, its restart writes on.
 #include <gtest/gtest.h>
 
 #include <ostream>
@@ -45,6 +47,21 @@ TEST_P(Faults, SafeArmFinalStatusNoStaleActionRecovery) {
     if (v) std::printf("%s: %s %.0f ms (bound %.0f ms)\n", s.name().c_str(), what, *v, bound);
     if (v) RecordProperty(what, std::to_string(*v));
   };
+  if (s.goal_continues) {
+    // Off the control path: the move goes on and succeeds.
+    ASSERT_TRUE(r.status_ms) << "the client never ended\n" << r.log;
+    EXPECT_EQ(r.client_exit, 0) << r.final_text;
+    EXPECT_EQ(r.final_state, "succeeded") << r.final_text;
+    EXPECT_TRUE(r.recording_error.empty()) << r.recording_error << "\n" << r.log;
+    if (s.fault == Fault::kill) {
+      ASSERT_TRUE(r.recording_lost_ms) << r.log;
+      print("recording_lost_ms", r.recording_lost_ms, fault_matrix::recording_loss_bound_ms());
+      EXPECT_LT(*r.recording_lost_ms, fault_matrix::recording_loss_bound_ms());
+      EXPECT_TRUE(r.restart_ms) << r.log;
+    }
+    EXPECT_TRUE(r.next_goal_ok) << r.next_goal_output << "\n" << r.log;
+    return;
+  }
   // The whole process holds the simulated arm too: nothing is left to watch.
   if (s.deployment != "all_in_one") {
     ASSERT_TRUE(r.safe_ms) << "not every joint braked or held\n" << r.log;
@@ -68,7 +85,10 @@ TEST_P(Faults, SafeArmFinalStatusNoStaleActionRecovery) {
     EXPECT_TRUE(r.gave_up) << r.log;
     EXPECT_FALSE(r.next_goal_ok) << r.next_goal_output;
     EXPECT_NE(r.next_goal_output.find("no ready planner"), std::string::npos) << r.next_goal_output;
-    EXPECT_NE(r.next_goal_output.find("waiting for"), std::string::npos) << r.next_goal_output;
+    // Why: what the planner waits for, or that there is no planner at all.
+    EXPECT_NE(r.next_goal_output.find(s.target == "planner" ? "no planner seen" : "waiting for"),
+              std::string::npos)
+        << r.next_goal_output;
     return;
   }
   if (s.fault == Fault::kill) {

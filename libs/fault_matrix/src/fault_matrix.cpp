@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
@@ -16,6 +17,8 @@
 #include "armstack/config/deployment.hpp"
 #include "armstack/dds/topic.hpp"
 #include "armstack/launch/supervisor.hpp"
+#include "armstack/log/mcap_reader.hpp"
+#include "armstack/log/recover.hpp"
 #include "armstack/runtime/child_process.hpp"
 #include "armstack/runtime/topics.hpp"
 
@@ -142,6 +145,51 @@ class Observer {
   dds::Reader<armstack_MotorCommand> commands_;
 };
 
+// The recordings of a logger scenario: after a kill, two files (the killed
+// logger's, which recover() must bring back up to its open chunk, and the
+// restarted logger's next one); after a freeze, the one file records on.
+// Called once the deployment has stopped, so every file is complete.
+void inspect_recordings(const std::filesystem::path& dir, int64_t fault_wall_ns, Fault fault,
+                        Result& r) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() == ".mcap") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) r.recordings.push_back(f.filename().string());
+  const size_t expected = fault == Fault::kill ? 2 : 1;
+  if (files.size() != expected) {
+    r.recording_error = "expected " + std::to_string(expected) + " recording(s), found " +
+                        std::to_string(files.size());
+    return;
+  }
+  try {
+    const auto recovered = dir / "killed.recovered";
+    if (fault == Fault::kill) {
+      const auto report = log::recover(files.front().string(), recovered.string());
+      if (report.messages_kept == 0) {
+        r.recording_error = "nothing recovered from " + files.front().filename().string();
+        return;
+      }
+    }
+    if (fault == Fault::kill) {
+      const log::McapReader reader(recovered.string());
+      const auto end = static_cast<int64_t>(reader.statistics().message_end_time);
+      r.recording_lost_ms = static_cast<double>(fault_wall_ns - end) * 1e-6;
+      std::filesystem::remove(recovered);
+    } else {
+      // Frozen for 2 s, then recording on to the stop.
+      const log::McapReader reader(files.front().string());
+      const auto end = static_cast<int64_t>(reader.statistics().message_end_time);
+      if (end < fault_wall_ns + 3'000'000'000) {
+        r.recording_error = "nothing recorded after the resume";
+      }
+    }
+  } catch (const std::exception& e) {
+    r.recording_error = e.what();
+  }
+}
+
 std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p);
   std::ostringstream s;
@@ -159,6 +207,10 @@ std::string Scenario::name() const {
 
 double safe_bound_ms(const Scenario& scenario) {
   return 2 * ms(scenario.detect);
+}
+
+double recording_loss_bound_ms() {
+  return 500 + 500;
 }
 
 double status_bound_ms(const Scenario& scenario) {
@@ -204,6 +256,16 @@ std::vector<Scenario> standard_matrix() {
       {"per_joint", "driver_j1", F::kill, M::lin_move, "the motor driver stopped answering",
        kStageTimeout},
       {"all_in_one", "arm3r", F::kill, M::lin_move, "the planner stopped answering", kStageTimeout},
+      // Every other stage frozen and crash-looping too.
+      {"per_service", "gripper", F::freeze, M::program, "the gripper stopped answering",
+       kStageTimeout},
+      {"per_service", "ik", F::crash_loop, M::idle, "", kStageTimeout},
+      {"per_service", "planner", F::crash_loop, M::idle, "", kStageTimeout},
+      {"per_service", "motor_driver", F::crash_loop, M::idle, "", kStateTimeout},
+      // The logger is off the control path: the move goes on; a killed
+      // logger loses at most its open chunk and its restart writes a new file.
+      {"per_service_logged", "logger", F::kill, M::lin_move, "", kStageTimeout, true},
+      {"per_service_logged", "logger", F::freeze, M::lin_move, "", kStageTimeout, true},
   };
 }
 
@@ -217,12 +279,21 @@ Result run(const Scenario& s, uint32_t domain, const Paths& paths) {
   launch::SupervisorOptions options;
   options.domain = domain;
   options.bin_dir = paths.bin_dir;
+  const auto recordings = paths.work_dir / "recordings";
+  std::filesystem::remove_all(recordings);
+  std::filesystem::create_directories(recordings);
+  options.env["ARMSTACK_RECORD_DIR"] = recordings.string();
   options.on_line = [log](const std::string& who, const std::string& line) {
     *log << "[" << who << "] " << line << std::endl;
   };
   launch::Supervisor supervisor(deployment, options);
+  int64_t fault_wall_ns = 0;
   const auto finish = [&] {
     (void)supervisor.stop();
+    // The logger's files are complete once it has stopped.
+    if (s.target == "logger" && fault_wall_ns != 0) {
+      inspect_recordings(recordings, fault_wall_ns, s.fault, r);
+    }
     log->flush();
     r.log = slurp(log_path);
     return r;
@@ -285,6 +356,7 @@ Result run(const Scenario& s, uint32_t domain, const Paths& paths) {
   bus.arm();
   const size_t statuses_before = bus.statuses.size();
   const auto fault_at = Clock::now();
+  fault_wall_ns = dds_time();
   // Recovery: when the killed process runs and is ready again.
   const auto track_restart = [&] {
     if (s.fault != Fault::kill || r.restart_ms) return;

@@ -25,6 +25,9 @@ struct Scenario {
   // The watchdog that makes the arm safe after this fault: the drivers'
   // command timeout, the controller's state timeout or the stage timeout.
   std::chrono::milliseconds detect{0};
+  // A process off the control path (the logger): the goal goes on and
+  // succeeds, the arm is never made safe because nothing failed for it.
+  bool goal_continues = false;
   [[nodiscard]] std::string name() const;
 };
 
@@ -44,6 +47,12 @@ struct Result {
   bool stale_success = false;         // the faulted goal succeeded after its fault
   double moved_after_resume_rad = 0;  // freeze: largest joint motion after SIGCONT
   bool next_goal_ok = false;
+  // Logger scenarios: the recordings after the restart (files in order),
+  // and the time between the fault and the newest message the killed
+  // logger's file still holds once recovered (its open chunk is lost).
+  std::vector<std::string> recordings;
+  std::optional<double> recording_lost_ms;
+  std::string recording_error;
   std::string next_goal_output;
   std::string log;  // the supervisor's and its children's output
 };
@@ -65,5 +74,8 @@ std::vector<Scenario> standard_matrix();
 // The final-status bound: twice the stage timeout (four when the whole
 // deployment dies) plus a busy host's margin.
 [[nodiscard]] double status_bound_ms(const Scenario& scenario);
+// What a killed logger may lose: its open chunk, finished at least every
+// flush interval (500 ms), plus a busy host's margin.
+[[nodiscard]] double recording_loss_bound_ms();
 
 }  // namespace armstack::fault_matrix
