@@ -271,7 +271,10 @@ class TwoHosts : public ::testing::Test {
     const std::string id = std::to_string(::getpid());
     arm_ = "armstack-" + id + "-arm";
     cell_ = "armstack-" + id + "-cell";
-    const std::string va = "va" + id, vc = "vc" + id;
+    va_ = "va" + id;
+    vc_ = "vc" + id;
+    const std::string& va = va_;
+    const std::string& vc = vc_;
     for (const std::vector<std::string>& cmd : std::vector<std::vector<std::string>>{
              {"netns", "add", arm_},
              {"netns", "add", cell_},
@@ -303,36 +306,170 @@ class TwoHosts : public ::testing::Test {
     return {"/usr/sbin/ip", "netns", "exec", ns};
   }
 
-  std::string arm_, cell_;
+  // `ip ARGS` (or `ip netns exec NS CMD...` with in()), which must succeed.
+  static void ip(const std::vector<std::string>& args) {
+    std::vector<std::string> argv{"/usr/sbin/ip"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const auto r = testing::run_command(argv, {}, 10s);
+    ASSERT_EQ(r.exit_code, 0) << "ip " << args[0] << " " << args[1] << ": " << r.err;
+  }
+
+  // Emits both hosts' configurations into `out` and launches both hosts
+  // on `domain`, each in its namespace; returns when all are ready.
+  void launch_hosts(const testing::TestDomain& domain, const std::string& out) {
+    const std::string deployment = testing::source_path("deploy/two_hosts.pbtxt");
+    for (const char* host : {"arm", "cell"}) {
+      const auto r = testing::run_command(
+          {testing::bin("armstack"), "deploy", "emit", deployment, "--host", host, "-o", out}, {},
+          30s);
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      EXPECT_NE(r.out.find(".service"), std::string::npos) << r.out;
+    }
+    for (const auto& [ns, host] : {std::pair{arm_, "arm"}, std::pair{cell_, "cell"}}) {
+      std::vector<std::string> argv = in(ns);
+      argv.insert(argv.end(), {testing::bin("armstack"), "launch", deployment, "--host", host,
+                               "--domain", std::to_string(domain.id())});
+      launchers_.emplace_back(argv, std::map<std::string, std::string>{},
+                              logs_dir() + "/launch-" + host + ".log");
+    }
+    for (auto& l : launchers_) ASSERT_TRUE(wait_for_output(l, "all services ready")) << l.output();
+  }
+
+  // A client in the cell's namespace, as an operator at the cell computer.
+  std::vector<std::string> cell_client(const testing::TestDomain& domain, const std::string& out,
+                                       std::vector<std::string> args) {
+    std::vector<std::string> argv = in(cell_);
+    argv.push_back(testing::bin("armstack"));
+    argv.insert(argv.end(), args.begin(), args.end());
+    argv.insert(argv.end(), {"--robot", "arm3r", "--domain", std::to_string(domain.id()),
+                             "--dds-config", out + "/cyclonedds-cell.xml"});
+    return argv;
+  }
+
+  std::string arm_, cell_, va_, vc_;
   std::vector<Process> launchers_;
 };
 
 TEST_F(TwoHosts, GoalSucceedsWithServicesSplitAcrossTwoHosts) {
   testing::TestDomain domain;
-  const std::string deployment = testing::source_path("deploy/two_hosts.pbtxt");
   const std::string out = logs_dir() + "/emit";
-  for (const char* host : {"arm", "cell"}) {
-    const auto r = testing::run_command(
-        {testing::bin("armstack"), "deploy", "emit", deployment, "--host", host, "-o", out}, {},
-        30s);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(r.out.find(".service"), std::string::npos) << r.out;
-  }
+  launch_hosts(domain, out);
   std::ifstream config(out + "/cyclonedds-cell.xml");
   const std::string xml((std::istreambuf_iterator<char>(config)), std::istreambuf_iterator<char>());
   EXPECT_NE(xml.find(R"(<NetworkInterface address="10.77.0.2"/>)"), std::string::npos) << xml;
   EXPECT_NE(xml.find(R"(<Peer address="10.77.0.1"/>)"), std::string::npos) << xml;
-
-  for (const auto& [ns, host] : {std::pair{arm_, "arm"}, std::pair{cell_, "cell"}}) {
-    std::vector<std::string> argv = in(ns);
-    argv.insert(argv.end(), {testing::bin("armstack"), "launch", deployment, "--host", host,
-                             "--domain", std::to_string(domain.id())});
-    launchers_.emplace_back(argv, std::map<std::string, std::string>{},
-                            logs_dir() + "/launch-" + host + ".log");
-  }
-  for (auto& l : launchers_) ASSERT_TRUE(wait_for_output(l, "all services ready")) << l.output();
   const json result = goal(domain.id(), "arm3r", {"0.3", "0.2", "0.6"}, in(cell_),
                            {"--dds-config", out + "/cyclonedds-cell.xml"});
+  EXPECT_EQ(result["state"], "succeeded");
+  EXPECT_LT(result.value("error_mm", 1e9), 1.0);
+  for (auto& l : launchers_) stop_launcher(l);
+  launchers_.clear();
+}
+
+// The link between the hosts cut for 2 s (`ip link set down`) 1 s into a
+// 3 s LIN move: each side loses the other's health. The arm's controller
+// holds where the reference is and aborts (its planner and ik stopped
+// answering); the planner ends the goal with stage_lost (the controller and
+// drivers stopped answering); the client on the cell exits 3 with that
+// reason. Once the link is back, the next goal succeeds.
+TEST_F(TwoHosts, ALinkCutMidMoveEndsSafeAndFinalAndRecovers) {
+  testing::TestDomain domain;
+  const std::string out = logs_dir() + "/emit";
+  launch_hosts(domain, out);
+  Process client(
+      cell_client(domain, out,
+                  {"goal", "--xyz", "0.3", "-0.2", "0.45", "--duration", "3.0", "--wait"}),
+      {}, logs_dir() + "/client.log");
+  ASSERT_TRUE(wait_for_output(client, "executing (controller)")) << client.output();
+  std::this_thread::sleep_for(1s);
+  const auto cut = std::chrono::steady_clock::now();
+  ip({"-n", arm_, "link", "set", va_, "down"});
+  std::optional<int> exit_code;
+  double status_ms = 0;
+  const auto poll_client = [&] {
+    if (exit_code) return;
+    exit_code = client.poll();
+    if (exit_code) {
+      status_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cut).count();
+    }
+  };
+  while (std::chrono::steady_clock::now() - cut < 2s) {
+    poll_client();
+    std::this_thread::sleep_for(5ms);
+  }
+  ip({"-n", arm_, "link", "set", va_, "up"});
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (!exit_code && std::chrono::steady_clock::now() < deadline) {
+    poll_client();
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_TRUE(exit_code) << "the client never ended\n" << client.output();
+  std::printf("link cut: client exit %d %.0f ms after the cut\n", *exit_code, status_ms);
+  EXPECT_EQ(*exit_code, 3) << client.output();
+  // Twice the stage timeout and a busy host's margin (fault_matrix's bound).
+  EXPECT_LT(status_ms, 2500.0) << client.output();
+  const std::string text = client.output();
+  EXPECT_NE(text.find("aborted (planner) reason stage_lost"), std::string::npos) << text;
+  EXPECT_NE(text.find("stopped answering"), std::string::npos) << text;
+  // The arm side made itself safe on its own, with the cell unreachable.
+  EXPECT_NE(launchers_[0].output().find("stopped answering"), std::string::npos)
+      << launchers_[0].output();
+  EXPECT_NE(launchers_[0].output().find("holding"), std::string::npos) << launchers_[0].output();
+  // Recovery: discovery across the link again, then a goal as usual.
+  const auto r =
+      testing::run_command(cell_client(domain, out,
+                                       {"goal", "--xyz", "0.35", "0.2", "0.5", "--duration", "1.0",
+                                        "--wait", "--json", "--ready-timeout", "30"}),
+                           {}, 90s);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (auto& l : launchers_) stop_launcher(l);
+  launchers_.clear();
+}
+
+// A move across a lossy link: 20 % of the packets each way dropped by
+// nftables in the namespaces, and 50 ms of delay each way where the kernel
+// has tc netem (this VM's has not: CONFIG_NET_SCH_NETEM is off, so the
+// test says so and runs with the loss alone). Reliable topics repair the
+// loss; the goal succeeds within a millimetre.
+TEST_F(TwoHosts, AMoveAcrossALossyLinkSucceeds) {
+  if (::access("/usr/sbin/nft", X_OK) != 0) GTEST_SKIP() << "needs nftables (scripts/setup)";
+  testing::TestDomain domain;
+  const std::string out = logs_dir() + "/emit";
+  launch_hosts(domain, out);
+  bool delayed = true;
+  for (const auto& [ns, dev] : {std::pair{arm_, va_}, std::pair{cell_, vc_}}) {
+    const auto netem =
+        testing::run_command({"/usr/sbin/ip", "netns", "exec", ns, "/usr/sbin/tc", "qdisc", "add",
+                              "dev", dev, "root", "netem", "delay", "50ms"},
+                             {}, 10s);
+    delayed = delayed && netem.exit_code == 0;
+    for (const std::vector<std::string>& rule :
+         {std::vector<std::string>{"add", "table", "inet", "armstack_loss"},
+          {"add", "chain", "inet", "armstack_loss", "out",
+           "{ type filter hook output priority 0 ; }"},
+          {"add", "rule", "inet", "armstack_loss", "out", "oifname", dev, "numgen", "random", "mod",
+           "100", "<", "20", "drop"}}) {
+      std::vector<std::string> argv = in(ns);
+      argv.push_back("/usr/sbin/nft");
+      argv.insert(argv.end(), rule.begin(), rule.end());
+      const auto r = testing::run_command(argv, {}, 10s);
+      ASSERT_EQ(r.exit_code, 0) << "nft " << rule[0] << " " << rule[1] << ": " << r.err;
+    }
+  }
+  std::printf("lossy link: 20 %% loss each way%s\n",
+              delayed ? ", 50 ms delay each way" : "; no delay (this kernel has no tc netem)");
+  const auto started = std::chrono::steady_clock::now();
+  const auto r = testing::run_command(cell_client(domain, out,
+                                                  {"goal", "--xyz", "0.3", "-0.2", "0.45",
+                                                   "--duration", "2.0", "--wait", "--json"}),
+                                      {}, 90s);
+  const double took_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err << "\n" << launchers_[0].output();
+  const json result = json::parse(r.out.substr(r.out.rfind('{')));
+  std::printf("lossy link: a 2 s LIN goal %s in %.2f s, error %.3f mm\n",
+              result.value("state", "?").c_str(), took_s, result.value("error_mm", -1.0));
   EXPECT_EQ(result["state"], "succeeded");
   EXPECT_LT(result.value("error_mm", 1e9), 1.0);
   for (auto& l : launchers_) stop_launcher(l);
