@@ -95,23 +95,19 @@ double slope(const std::vector<Sample>& s, double Sample::*y) {
   return den > 0 ? num / den : std::nan("");
 }
 
-struct Figures {
-  Json json;
-  bool ok = true;
-};
-
 constexpr double kRssGrowthLimitKib = 1024;
 
-// One process's samples after the warm-up, reduced to the report's figures.
-Figures reduce(const std::vector<Sample>& all, double warmup_s) {
+// One process's samples after the warm-up, reduced to the report's figures;
+// `ok` says whether they meet the goal.
+Json reduce(const std::vector<Sample>& all, double warmup_s, bool& ok) {
   std::vector<Sample> s;
   for (const auto& x : all) {
     if (x.t_s >= warmup_s) s.push_back(x);
   }
-  Figures f;
+  Json f;
   if (s.size() < 2) {
-    f.json["error"] = "fewer than two samples after the warm-up";
-    f.ok = false;
+    f["error"] = "fewer than two samples after the warm-up";
+    ok = false;
     return f;
   }
   const double first_t = s.front().t_s, last_t = s.back().t_s;
@@ -127,19 +123,32 @@ Figures reduce(const std::vector<Sample>& all, double warmup_s) {
   const double fd_growth = s.back().fds - s.front().fds;
   const double cpu = (s.back().cpu_s - s.front().cpu_s) / (last_t - first_t);
   using armstack::bench::number;
-  f.json["rss_after_warmup_kib"] = number(s.front().rss_kib, 1);
-  f.json["rss_last_kib"] = number(s.back().rss_kib, 1);
-  f.json["rss_max_kib"] = number(rss_max, 1);
-  f.json["rss_growth_kib"] = number(growth, 1);
-  f.json["rss_growth_kib_per_hour"] = number(slope(s, &Sample::rss_kib) * 3600, 1);
-  f.json["fds_after_warmup"] = s.front().fds;
-  f.json["fds_last"] = s.back().fds;
-  f.json["fds_max"] = fd_max;
-  f.json["fds_min"] = fd_min;
-  f.json["fd_growth"] = fd_growth;
-  f.json["fd_growth_per_hour"] = number(slope(s, &Sample::fds) * 3600, 10);
-  f.json["cpu_percent"] = number(100 * cpu, 10);
-  f.ok = growth < kRssGrowthLimitKib && fd_growth <= 0;
+  f["rss_after_warmup_kib"] = number(s.front().rss_kib, 1);
+  f["rss_last_kib"] = number(s.back().rss_kib, 1);
+  f["rss_max_kib"] = number(rss_max, 1);
+  f["rss_growth_kib"] = number(growth, 1);
+  f["rss_growth_kib_per_hour"] = number(slope(s, &Sample::rss_kib) * 3600, 1);
+  f["fds_after_warmup"] = s.front().fds;
+  f["fds_last"] = s.back().fds;
+  f["fds_max"] = fd_max;
+  f["fds_min"] = fd_min;
+  f["fd_growth"] = fd_growth;
+  f["fd_growth_per_hour"] = number(slope(s, &Sample::fds) * 3600, 10);
+  f["cpu_percent"] = number(100 * cpu, 10);
+  // The shape of the growth (a plateau or a line): the mean of each minute.
+  Json by_minute = Json::array();
+  for (size_t m = 0;; ++m) {
+    std::vector<double> in_minute;
+    for (const auto& x : all) {
+      if (x.t_s >= 60.0 * static_cast<double>(m) && x.t_s < 60.0 * static_cast<double>(m + 1)) {
+        in_minute.push_back(x.rss_kib);
+      }
+    }
+    if (in_minute.empty()) break;
+    by_minute.push_back(number(mean(in_minute), 1));
+  }
+  f["rss_kib_by_minute"] = by_minute;
+  ok = growth < kRssGrowthLimitKib && fd_growth <= 0;
   return f;
 }
 
@@ -286,11 +295,12 @@ static int run(int argc, char** argv) {
   bool ok = goals_failed == 0 && programs_failed == 0 && !stop.stop_requested();
   out["processes"] = Json::object();
   for (const auto& p : supervisor.processes()) {
-    auto f = reduce(samples[p.name], warmup_s);
-    f.json["pid"] = pids[p.name];
-    f.json["restarts"] = p.restarts;
-    ok = ok && f.ok && p.restarts == 0;
-    out["processes"][p.name] = f.json;
+    bool process_ok = true;
+    auto f = reduce(samples[p.name], warmup_s, process_ok);
+    f["pid"] = pids[p.name];
+    f["restarts"] = p.restarts;
+    ok = ok && process_ok && p.restarts == 0;
+    out["processes"][p.name] = f;
   }
   uint64_t recorded_bytes = 0;
   for (const auto& e : fs::directory_iterator(work / "recordings")) {

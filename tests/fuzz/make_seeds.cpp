@@ -109,12 +109,8 @@ enum TopicIndex : size_t {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: fuzz_make_seeds OUT_DIR\n");
-    return 2;
-  }
-  Seeds seeds(argv[1]);
+static int make(const char* out_dir) {
+  Seeds seeds(out_dir);
   armstack_GoalPose goal{};
   goal.goal_id = 7;
   goal.position = {0.35, 0.2, 0.5};
@@ -220,6 +216,19 @@ int main(int argc, char** argv) {
   health.instance = 4242;
   health.state = armstack_SERVICE_READY;
   seeds.add(kHealth_index, "armstack::ServiceHealth", "health", health);
-  std::printf("seeds written to %s\n", argv[1]);
+  std::printf("seeds written to %s\n", out_dir);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: fuzz_make_seeds OUT_DIR\n");
+    return 2;
+  }
+  try {
+    return make(argv[1]);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fuzz_make_seeds: %s\n", e.what());
+    return 1;
+  }
 }
