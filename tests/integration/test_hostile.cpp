@@ -372,7 +372,9 @@ TEST_F(Hostile, AGoalFloodIsAbsorbed) {
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   std::printf("flood: %llu goals in %.1f s (%.0f/s)\n", static_cast<unsigned long long>(sent),
               seconds, static_cast<double>(sent) / seconds);
-  EXPECT_GT(static_cast<double>(sent) / seconds, 5000.0) << "the flood itself was too slow";
+  // This process aims at 10 000/s; a host with both cores busy gives its
+  // writer less, and a flood of a fifth of that still is one.
+  EXPECT_GT(static_cast<double>(sent) / seconds, 2000.0) << "the flood itself was too slow";
   pump(2s);
   EXPECT_LT(rss_kib(planner) - before, 32 * 1024.0) << "planner RSS, KiB: " << rss_kib(planner);
 }
