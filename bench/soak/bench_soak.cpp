@@ -7,8 +7,10 @@
 // the least-squares slope per hour), the maximum, and the goals that failed.
 //
 // Usage: bench_soak [--minutes N] [--warmup-s S] [--json] [--domain D]
-// Goal: zero failed goals and restarts, RSS growth under 1 MiB per process
-// after the warm-up, no descriptor growth. Exit 0 when every goal holds.
+// Goal: zero failed goals and restarts, growth of anonymous memory (RssAnon:
+// heap, stacks, buffers) under 1 MiB per process after the warm-up, no
+// descriptor growth. Exit 0 when every goal holds. VmRSS and its
+// file-backed part are reported beside it.
 #include <dirent.h>
 #include <fcntl.h>
 #include <unistd.h>
@@ -32,10 +34,12 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 struct Sample {
-  double t_s = 0;      // since the start of the soak
-  double rss_kib = 0;  // VmRSS
-  double fds = 0;      // entries of /proc/PID/fd
-  double cpu_s = 0;    // utime + stime
+  double t_s = 0;       // since the start of the soak
+  double rss_kib = 0;   // VmRSS = anonymous + file-backed (+ shared memory)
+  double anon_kib = 0;  // RssAnon: heap, stacks, Cyclone's buffers: where a leak shows
+  double file_kib = 0;  // RssFile: pages of the executable and libraries run so far
+  double fds = 0;       // entries of /proc/PID/fd
+  double cpu_s = 0;     // utime + stime
 };
 
 // One process's /proc figures now; nullopt when it is gone.
@@ -50,6 +54,10 @@ std::optional<Sample> sample(pid_t pid, double t_s) {
     if (line.rfind("VmRSS:", 0) == 0) {
       s.rss_kib = std::stod(line.substr(6));
       have_rss = true;
+    } else if (line.rfind("RssAnon:", 0) == 0) {
+      s.anon_kib = std::stod(line.substr(8));
+    } else if (line.rfind("RssFile:", 0) == 0) {
+      s.file_kib = std::stod(line.substr(8));
     }
   }
   if (!have_rss) return std::nullopt;
@@ -111,23 +119,32 @@ Json reduce(const std::vector<Sample>& all, double warmup_s, bool& ok) {
     return f;
   }
   const double first_t = s.front().t_s, last_t = s.back().t_s;
-  std::vector<double> rss_first, rss_last;
-  for (const auto& x : s) {
-    if (x.t_s < first_t + 60) rss_first.push_back(x.rss_kib);
-    if (x.t_s > last_t - 60) rss_last.push_back(x.rss_kib);
-  }
+  using armstack::bench::number;
+  // Growth of one figure: mean of the last minute minus the first minute
+  // after the warm-up.
+  const auto growth_of = [&](double Sample::*field) {
+    std::vector<double> first, last;
+    for (const auto& x : s) {
+      if (x.t_s < first_t + 60) first.push_back(x.*field);
+      if (x.t_s > last_t - 60) last.push_back(x.*field);
+    }
+    return mean(last) - mean(first);
+  };
   double rss_max = 0, fd_max = 0, fd_min = 1e18;
   for (const auto& x : all) rss_max = std::max(rss_max, x.rss_kib);
   for (const auto& x : s) fd_max = std::max(fd_max, x.fds), fd_min = std::min(fd_min, x.fds);
-  const double growth = mean(rss_last) - mean(rss_first);
+  const double anon_growth = growth_of(&Sample::anon_kib);
   const double fd_growth = s.back().fds - s.front().fds;
   const double cpu = (s.back().cpu_s - s.front().cpu_s) / (last_t - first_t);
-  using armstack::bench::number;
   f["rss_after_warmup_kib"] = number(s.front().rss_kib, 1);
   f["rss_last_kib"] = number(s.back().rss_kib, 1);
   f["rss_max_kib"] = number(rss_max, 1);
-  f["rss_growth_kib"] = number(growth, 1);
+  f["rss_growth_kib"] = number(growth_of(&Sample::rss_kib), 1);
   f["rss_growth_kib_per_hour"] = number(slope(s, &Sample::rss_kib) * 3600, 1);
+  f["anon_after_warmup_kib"] = number(s.front().anon_kib, 1);
+  f["anon_growth_kib"] = number(anon_growth, 1);
+  f["anon_growth_kib_per_hour"] = number(slope(s, &Sample::anon_kib) * 3600, 1);
+  f["file_growth_kib"] = number(growth_of(&Sample::file_kib), 1);
   f["fds_after_warmup"] = s.front().fds;
   f["fds_last"] = s.back().fds;
   f["fds_max"] = fd_max;
@@ -136,19 +153,24 @@ Json reduce(const std::vector<Sample>& all, double warmup_s, bool& ok) {
   f["fd_growth_per_hour"] = number(slope(s, &Sample::fds) * 3600, 10);
   f["cpu_percent"] = number(100 * cpu, 10);
   // The shape of the growth (a plateau or a line): the mean of each minute.
-  Json by_minute = Json::array();
+  Json rss_by_minute = Json::array(), anon_by_minute = Json::array();
   for (size_t m = 0;; ++m) {
-    std::vector<double> in_minute;
+    std::vector<double> rss, anon;
     for (const auto& x : all) {
       if (x.t_s >= 60.0 * static_cast<double>(m) && x.t_s < 60.0 * static_cast<double>(m + 1)) {
-        in_minute.push_back(x.rss_kib);
+        rss.push_back(x.rss_kib);
+        anon.push_back(x.anon_kib);
       }
     }
-    if (in_minute.empty()) break;
-    by_minute.push_back(number(mean(in_minute), 1));
+    if (rss.empty()) break;
+    rss_by_minute.push_back(number(mean(rss), 1));
+    anon_by_minute.push_back(number(mean(anon), 1));
   }
-  f["rss_kib_by_minute"] = by_minute;
-  ok = growth < kRssGrowthLimitKib && fd_growth <= 0;
+  f["rss_kib_by_minute"] = rss_by_minute;
+  f["anon_kib_by_minute"] = anon_by_minute;
+  // A leak is anonymous memory; file-backed pages are library code faulted
+  // in as new paths first run, bounded by the libraries' size.
+  ok = anon_growth < kRssGrowthLimitKib && fd_growth <= 0;
   return f;
 }
 
@@ -282,7 +304,8 @@ static int run(int argc, char** argv) {
   out["method"] =
       "per_service_logged under libs/launch on a private domain; 1 s LIN goals and "
       "pick_and_place programs in a loop through the armstack command line; /proc sampled each "
-      "second; growth = mean of the last minute minus the mean of the first minute after the "
+      "second (VmRSS, RssAnon, RssFile); growth = mean of the last minute minus the mean of the "
+      "first minute after the "
       "warm-up, slope = least squares over the samples after the warm-up";
   out["minutes"] = armstack::bench::number(duration_s / 60, 100);
   out["interrupted"] = stop.stop_requested();
@@ -321,17 +344,14 @@ static int run(int argc, char** argv) {
                 static_cast<unsigned long long>(goals_failed),
                 static_cast<unsigned long long>(programs_ok),
                 static_cast<unsigned long long>(programs_failed));
-    std::printf("%-14s %10s %10s %12s %14s %6s %6s %6s\n", "process", "rss KiB", "max KiB",
-                "growth KiB", "KiB/hour", "fds", "fd +", "cpu %");
+    std::printf("%-14s %10s %10s %12s %12s %12s %6s %6s %6s\n", "process", "rss KiB", "max KiB",
+                "rss + KiB", "anon + KiB", "file + KiB", "fds", "fd +", "cpu %");
     for (const auto& [name, f] : out["processes"].items()) {
-      std::printf("%-14s %10s %10s %12s %14s %6s %6s %6s\n", name.c_str(),
-                  f.value("rss_last_kib", Json()).dump().c_str(),
-                  f.value("rss_max_kib", Json()).dump().c_str(),
-                  f.value("rss_growth_kib", Json()).dump().c_str(),
-                  f.value("rss_growth_kib_per_hour", Json()).dump().c_str(),
-                  f.value("fds_last", Json()).dump().c_str(),
-                  f.value("fd_growth", Json()).dump().c_str(),
-                  f.value("cpu_percent", Json()).dump().c_str());
+      const auto v = [&f](const char* key) { return f.value(key, Json()).dump(); };
+      std::printf("%-14s %10s %10s %12s %12s %12s %6s %6s %6s\n", name.c_str(),
+                  v("rss_last_kib").c_str(), v("rss_max_kib").c_str(), v("rss_growth_kib").c_str(),
+                  v("anon_growth_kib").c_str(), v("file_growth_kib").c_str(), v("fds_last").c_str(),
+                  v("fd_growth").c_str(), v("cpu_percent").c_str());
     }
     std::printf("%s\n", ok ? "ok" : "FAILED");
   }
