@@ -19,10 +19,13 @@ function(armstack_add_library)
   armstack_warnings(armstack_${ARG_NAME})
 endfunction()
 
-# armstack_add_gtest(NAME <name> SOURCES ... DEPS ... [LABELS ...] [TIMEOUT s])
+# armstack_add_gtest(NAME <name> SOURCES ... DEPS ... [LABELS label] [TIMEOUT s]
+#                    [RUN_SERIAL])
 # One GoogleTest executable; every TEST becomes its own ctest entry.
+# RUN_SERIAL: its tests run with nothing beside them (stress tests whose
+# load would starve another test's 1 kHz loops).
 function(armstack_add_gtest)
-  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "RUN_SERIAL" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   armstack_warnings(${ARG_NAME})
@@ -32,7 +35,19 @@ function(armstack_add_gtest)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
+  set(serial FALSE)
+  if(ARG_RUN_SERIAL)
+    set(serial TRUE)
+  endif()
+  # gtest_discover_tests (CMake 3.25) writes a list-valued property as
+  # separate words: a second label became a property name and TIMEOUT was
+  # lost. One label per executable; ctest -L takes a regular expression, so
+  # "integration_faults" is selected by -L integration and by -L faults.
+  list(LENGTH ARG_LABELS label_count)
+  if(label_count GREATER 1)
+    message(FATAL_ERROR "${ARG_NAME}: one label (e.g. integration_faults), not ${ARG_LABELS}")
+  endif()
   gtest_discover_tests(${ARG_NAME}
     DISCOVERY_TIMEOUT 30
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} RUN_SERIAL ${serial})
 endfunction()

@@ -62,14 +62,16 @@ add_dependencies(test_integration_control armstack armstack_planner armstack_ik
 # got going (bench_faults measures them; README "Faults and safety").
 armstack_add_gtest(NAME test_integration_faults SOURCES test_faults.cpp
   DEPS armstack::test_support armstack::fault_matrix
-  LABELS integration faults TIMEOUT 120)
+  LABELS integration_faults TIMEOUT 120)
 add_dependencies(test_integration_faults armstack armstack_planner armstack_ik armstack_controller
   armstack_motor_driver armstack_gripper armstack_allinone armstack_logger)
 
 # Hostile peers: this test writes what a broken or hostile participant can
-# to every topic a service of per_service reads.
+# to every topic a service of per_service reads. Serial: its floods and
+# 80 MB samples (locked in memory by the receiving services) stalled another
+# deployment's controller past its watchdog when run beside it.
 armstack_add_gtest(NAME test_integration_hostile SOURCES test_hostile.cpp
   DEPS armstack::test_support armstack::launch
-  LABELS integration hostile TIMEOUT 120)
+  LABELS integration_hostile TIMEOUT 120 RUN_SERIAL)
 add_dependencies(test_integration_hostile armstack_planner armstack_ik armstack_controller
   armstack_motor_driver armstack_gripper)
