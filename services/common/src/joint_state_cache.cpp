@@ -36,17 +36,21 @@ size_t JointStateCache::update() {
   return reader_.take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
     if (s.joint >= received_.size()) {
       return refuse(
+          unknown_joint,
           fmt::format("joint state for joint {}, which this robot does not have", s.joint));
     }
     if (!std::isfinite(s.position_rad) || !std::isfinite(s.velocity)) {
-      return refuse(fmt::format("joint {}: state with NaN or infinite values", s.joint));
+      return refuse(non_finite,
+                    fmt::format("joint {}: state with NaN or infinite values", s.joint));
     }
     if (s.stamp.source_time_ns > now_ns + std::chrono::nanoseconds(kMaxAhead).count()) {
-      return refuse(fmt::format("joint {}: state stamped {:.1f} s ahead of this clock", s.joint,
+      return refuse(ahead,
+                    fmt::format("joint {}: state stamped {:.1f} s ahead of this clock", s.joint,
                                 static_cast<double>(s.stamp.source_time_ns - now_ns) * 1e-9));
     }
     if (s.stamp.source_time_ns < state_ns_[s.joint]) {
       return refuse(
+          older,
           fmt::format("joint {}: state {:.1f} ms older than the last one", s.joint,
                       static_cast<double>(state_ns_[s.joint] - s.stamp.source_time_ns) * 1e-6));
     }
@@ -66,12 +70,18 @@ size_t JointStateCache::update() {
   });
 }
 
-void JointStateCache::refuse(const std::string& why) {
+void JointStateCache::refuse(Refusal kind, const std::string& why) {
   if (log_) {
-    refusals_.warn(*log_, why);
+    refusals_[kind].warn(*log_, why);
   } else {
-    refusals_.count();
+    refusals_[kind].count();
   }
+}
+
+uint64_t JointStateCache::refused() const {
+  uint64_t n = 0;
+  for (const auto& r : refusals_) n += r.total();
+  return n;
 }
 
 std::chrono::nanoseconds JointStateCache::age(uint32_t j) const {

@@ -3,6 +3,7 @@
 // a few samples per joint, so a state between two updates (a driver's brake
 // reported for one tick) is still seen.
 #include <Eigen/Core>
+#include <array>
 #include <chrono>
 #include <memory>
 #include <string>
@@ -60,10 +61,12 @@ class JointStateCache {
   // `log` once given.
   static constexpr std::chrono::seconds kMaxAhead{5};
   void log_refusals_to(std::shared_ptr<spdlog::logger> log) { log_ = std::move(log); }
-  [[nodiscard]] uint64_t refused() const { return refusals_.total(); }
+  [[nodiscard]] uint64_t refused() const;
 
  private:
-  void refuse(const std::string& why);
+  // Each kind of refusal is logged at most once a second on its own.
+  enum Refusal { unknown_joint, non_finite, ahead, older, kRefusals };
+  void refuse(Refusal kind, const std::string& why);
   dds::Reader<armstack_JointState> reader_;
   Eigen::VectorXd positions_, velocities_, torques_;
   std::vector<std::chrono::steady_clock::time_point> received_;
@@ -72,7 +75,7 @@ class JointStateCache {
   std::vector<runtime::StampAge> stamp_ages_;
   Age age_;  // per joint: a driver per joint may be elsewhere
   std::shared_ptr<spdlog::logger> log_;
-  runtime::ThrottledLog refusals_;
+  std::array<runtime::ThrottledLog, kRefusals> refusals_;
 };
 
 }  // namespace armstack::services
