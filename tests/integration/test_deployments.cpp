@@ -454,6 +454,10 @@ TEST_F(TwoHosts, AMoveAcrossALossyLinkSucceeds) {
       argv.push_back("/usr/sbin/nft");
       argv.insert(argv.end(), rule.begin(), rule.end());
       const auto r = testing::run_command(argv, {}, 10s);
+      // A kernel without nf_tables cannot drop packets this way: say so.
+      if (r.exit_code != 0 && rule[1] == "table") {
+        GTEST_SKIP() << "nft cannot create a table here (kernel without nf_tables?): " << r.err;
+      }
       ASSERT_EQ(r.exit_code, 0) << "nft " << rule[0] << " " << rule[1] << ": " << r.err;
     }
   }
