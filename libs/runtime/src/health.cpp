@@ -228,6 +228,12 @@ bool HealthMonitor::ready_for_all_joints(const std::string& service, size_t join
   return (mask & all) == all;
 }
 
+std::string stage_name(const std::string& service) {
+  if (service == "motor_driver") return "motor driver";
+  if (service == "ik") return "ik service";
+  return service;
+}
+
 const HealthMonitor::Entry* StageWatch::lost(const HealthMonitor& monitor,
                                              const std::vector<HealthMonitor::Instance>& watched,
                                              std::chrono::steady_clock::time_point now) {

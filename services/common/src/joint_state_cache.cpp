@@ -35,24 +35,26 @@ size_t JointStateCache::update() {
   const int64_t now_ns = dds_time();
   return reader_.take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
     if (s.joint >= received_.size()) {
-      return refuse(
-          unknown_joint,
-          fmt::format("joint state for joint {}, which this robot does not have", s.joint));
+      return refusals_[unknown_joint].warn(log_.get(), [&] {
+        return fmt::format("joint state for joint {}, which this robot does not have", s.joint);
+      });
     }
     if (!std::isfinite(s.position_rad) || !std::isfinite(s.velocity)) {
-      return refuse(non_finite,
-                    fmt::format("joint {}: state with NaN or infinite values", s.joint));
+      return refusals_[non_finite].warn(log_.get(), [&] {
+        return fmt::format("joint {}: state with NaN or infinite values", s.joint);
+      });
     }
     if (s.stamp.source_time_ns > now_ns + std::chrono::nanoseconds(kMaxAhead).count()) {
-      return refuse(ahead,
-                    fmt::format("joint {}: state stamped {:.1f} s ahead of this clock", s.joint,
-                                static_cast<double>(s.stamp.source_time_ns - now_ns) * 1e-9));
+      return refusals_[ahead].warn(log_.get(), [&] {
+        return fmt::format("joint {}: state stamped {:.1f} s ahead of this clock", s.joint,
+                           static_cast<double>(s.stamp.source_time_ns - now_ns) * 1e-9);
+      });
     }
     if (s.stamp.source_time_ns < state_ns_[s.joint]) {
-      return refuse(
-          older,
-          fmt::format("joint {}: state {:.1f} ms older than the last one", s.joint,
-                      static_cast<double>(state_ns_[s.joint] - s.stamp.source_time_ns) * 1e-6));
+      return refusals_[older].warn(log_.get(), [&] {
+        return fmt::format("joint {}: state {:.1f} ms older than the last one", s.joint,
+                           static_cast<double>(state_ns_[s.joint] - s.stamp.source_time_ns) * 1e-6);
+      });
     }
     positions_[s.joint] = s.position_rad;
     velocities_[s.joint] = s.velocity;
@@ -68,14 +70,6 @@ size_t JointStateCache::update() {
     state_ns_[s.joint] = s.stamp.source_time_ns;
     if (s.braked) braked_ns_[s.joint] = std::max(braked_ns_[s.joint], s.stamp.source_time_ns);
   });
-}
-
-void JointStateCache::refuse(Refusal kind, const std::string& why) {
-  if (log_) {
-    refusals_[kind].warn(*log_, why);
-  } else {
-    refusals_[kind].count();
-  }
 }
 
 uint64_t JointStateCache::refused() const {

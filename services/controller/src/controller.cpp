@@ -115,10 +115,12 @@ void Controller::take_trajectories(Clock::time_point now) {
     // writer (a stray tool, a hostile peer) is refused, never tracked.
     const std::string& stage = stage_of(info.publication_handle);
     if (stage != "planner" && stage != "ik") {
-      foreign_trajectories_.warn(
-          *log_, fmt::format("goal {}: joint trajectory from a writer that is neither the planner "
-                             "nor the ik, refused",
-                             t.goal_id));
+      foreign_trajectories_.warn(*log_, [&] {
+        return fmt::format(
+            "goal {}: joint trajectory from a writer that is neither the planner nor the ik, "
+            "refused",
+            t.goal_id);
+      });
       return;
     }
     if (points > kMaxTrajectoryPoints) {
@@ -389,12 +391,14 @@ void Controller::brake(int64_t tick_ns) {
 }
 
 const std::string& Controller::stage_of(dds_instance_handle_t writer) {
-  auto it = source_stages_.find(writer);
-  if (it == source_stages_.end() || it->second.empty()) {
-    auto stage = dds::matched_writer_user_data(trajectories_.handle(), writer);
-    it = source_stages_.insert_or_assign(writer, stage.value_or("")).first;
-  }
-  return it->second;
+  if (const auto it = source_stages_.find(writer); it != source_stages_.end()) return it->second;
+  // A matched writer's USER_DATA is known and does not change: asked once,
+  // so a flood from a foreign writer costs no DDS query per sample. One not
+  // matched (any more) cannot be asked: unknown, asked again next time.
+  static const std::string kUnknown;
+  auto stage = dds::matched_writer_user_data(trajectories_.handle(), writer);
+  if (!stage) return kUnknown;
+  return source_stages_.emplace(writer, std::move(*stage)).first->second;
 }
 
 void Controller::check_trajectory_source(Clock::time_point now) {
@@ -407,8 +411,7 @@ void Controller::check_trajectory_source(Clock::time_point now) {
   static const std::vector<runtime::HealthMonitor::Instance> kNothing;
   const auto* silent = stage_watch_.lost(stages_, goal_ ? goal_sources_ : kNothing, now);
   if (silent == nullptr) return;
-  const std::string lost = silent->service == "ik" ? "the ik service" : "the " + silent->service;
-  if (lost.empty()) return;
+  const std::string lost = "the " + runtime::stage_name(silent->service);
   goal_->trajectory.evaluate(seconds(now - goal_->start), reference_);
   for (uint32_t j : joints_) hold_[j] = reference_.position[j];
   const uint64_t id = goal_->id;

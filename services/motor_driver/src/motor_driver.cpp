@@ -83,25 +83,29 @@ void MotorDriver::take_commands() {
     const auto now = Clock::now();
     const int64_t now_ns = dds_time();
     if (c.joint >= robot_.joint_count()) {
-      unknown_joint_.warn(*log_, fmt::format("a command for joint {} refused: the robot has {} "
-                                             "joints",
-                                             c.joint, robot_.joint_count()));
+      unknown_joint_.warn(*log_, [&] {
+        return fmt::format("a command for joint {} refused: the robot has {} joints", c.joint,
+                           robot_.joint_count());
+      });
       return;
     }
     if (slot_of_joint_[c.joint] < 0) return;  // another driver's joint
     if (!c.brake && !std::isfinite(c.torque_nm)) {
-      non_finite_.warn(*log_,
-                       fmt::format("joint {}: a non-finite torque command refused", c.joint));
+      non_finite_.warn(*log_, [&] {
+        return fmt::format("joint {}: a non-finite torque command refused", c.joint);
+      });
       return;
     }
     Joint& joint = joints_[static_cast<size_t>(slot_of_joint_[c.joint])];
     if (joint.source != info.publication_handle) {
       const bool active = joint.source != 0 && now - joint.source_heard < command_timeout_;
       if (active) {
-        second_source_.warn(
-            *log_, fmt::format("joint {}: commands from a second writer refused (the joint's "
-                               "controller is active; is another controller running?)",
-                               c.joint));
+        second_source_.warn(*log_, [&] {
+          return fmt::format(
+              "joint {}: commands from a second writer refused (the joint's "
+              "controller is active; is another controller running?)",
+              c.joint);
+        });
         return;
       }
       if (joint.source != 0) log_->info("joint {}: a new controller commands it", c.joint);

@@ -157,14 +157,16 @@ void Planner::run(const runtime::StopSource& stop) {
             [&](const armstack_GoalPose& g, const dds_sample_info_t&) { burst.push_back(g); });
         for (size_t i = 0; i + 1 < burst.size(); ++i) {
           const auto& g = burst[i];
-          if (!known_ids_.insert(g.goal_id)) continue;  // reused: answered with the newest
+          if (!known_ids_.insert(g.goal_id)) continue;  // reused: its statuses were sent
           status_.publish(
               g.goal_id, armstack_GOAL_PREEMPTED, armstack_REASON_PREEMPTED,
               fmt::format("replaced by goal {} before it was planned", burst.back().goal_id));
         }
         if (burst.size() > 1) {
-          bursts_.warn(*log_, fmt::format("{} goals at once: only the newest, {}, is planned",
-                                          burst.size(), burst.back().goal_id));
+          bursts_.warn(*log_, [&] {
+            return fmt::format("{} goals at once: only the newest, {}, is planned", burst.size(),
+                               burst.back().goal_id);
+          });
         }
         if (!burst.empty()) {
           const auto& g = burst.back();
@@ -217,9 +219,7 @@ std::string Planner::lost_stage() {
       stage_watch_.lost(downstream_, active_ || program_ ? watched_ : kNothing, Clock::now());
   if (e == nullptr) return {};
   const size_t n = robot_.joint_count();
-  const std::string who = e->service == "motor_driver" ? "motor driver"
-                          : e->service == "ik"         ? "ik service"
-                                                       : e->service;
+  const std::string who = runtime::stage_name(e->service);
   std::string joints;
   for (size_t j = 0; j < n; ++j) {
     if (e->joint_mask & (1u << j)) joints += (joints.empty() ? "" : ", ") + std::to_string(j);
@@ -394,8 +394,9 @@ void Planner::on_goal(const armstack_GoalPose& goal) {
 void Planner::on_cancel(const armstack_CancelRequest& cancel) {
   const uint64_t target = program_ ? program_->id : (active_ ? active_->id : 0);
   if (target == 0 || (cancel.goal_id != 0 && cancel.goal_id != target)) {
-    idle_cancels_.warn(*log_,
-                       fmt::format("cancel of goal {}: nothing active to stop", cancel.goal_id));
+    idle_cancels_.warn(*log_, [&] {
+      return fmt::format("cancel of goal {}: nothing active to stop", cancel.goal_id);
+    });
     return;
   }
   stop_active(armstack_REASON_CANCELED, "canceled");

@@ -43,5 +43,23 @@ TEST(ThrottledLog, CountsEveryRejectionAndLogsAtMostOncePerInterval) {
   EXPECT_EQ(log.total(), 10'000u);
 }
 
+// A flood costs a counter: the text of a line is made only when one is written.
+TEST(ThrottledLog, MakesTheTextOnlyForTheLinesItWrites) {
+  auto sink = std::make_shared<spdlog::logger>("throttled");
+  ThrottledLog log(std::chrono::milliseconds(60'000));
+  int made = 0;
+  for (int i = 0; i < 1000; ++i) {
+    log.warn(*sink, [&] {
+      ++made;
+      return std::string("bad sample");
+    });
+  }
+  EXPECT_EQ(made, 1);
+  ThrottledLog counting;
+  for (int i = 0; i < 5; ++i) counting.warn(nullptr, [&] { return std::string(++made, 'x'); });
+  EXPECT_EQ(counting.total(), 5u);
+  EXPECT_EQ(made, 1) << "no logger: nothing is made";
+}
+
 }  // namespace
 }  // namespace armstack::runtime

@@ -87,6 +87,10 @@ class HealthMonitor {
   std::set<dds_instance_handle_t> heard_;  // writers a sample came from
 };
 
+// A service as a sentence names it ("motor driver", "ik service",
+// "controller"), for "the … stopped answering".
+std::string stage_name(const std::string& service);
+
 // Whether a watched instance's silence means it stopped answering, judged
 // from one process's view: not within a stage timeout after a stall of this
 // process (over 200 ms between checks: what arrived meanwhile may be queued

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 namespace armstack::runtime {
 
@@ -15,24 +17,37 @@ class ThrottledLog {
   explicit ThrottledLog(std::chrono::milliseconds interval = std::chrono::milliseconds(1000))
       : interval_(interval) {}
 
-  // Counts one rejection; logs `what` (with the count since the last line)
-  // when the interval has passed since the last line.
-  void warn(spdlog::logger& log, const std::string& what) {
+  // Counts one rejection; logs `text` (with the count since the last line)
+  // when the interval has passed since the last line. `text` is the line or
+  // a callable that makes it, called only when a line is written: in a
+  // flood each rejection costs a counter, not a formatted string. With no
+  // logger (nullptr) it only counts.
+  template <class Text>
+  void warn(spdlog::logger* log, Text&& text) {
     ++total_;
     ++since_last_;
+    if (log == nullptr) return;
     const auto now = std::chrono::steady_clock::now();
     if (logged_ && now - last_ < interval_) return;
-    if (since_last_ == 1) {
-      log.warn("{}", what);
+    std::string what;
+    if constexpr (std::is_invocable_v<Text>) {
+      what = text();
     } else {
-      log.warn("{} ({} such since the last report, {} in all)", what, since_last_, total_);
+      what = std::forward<Text>(text);
+    }
+    if (since_last_ == 1) {
+      log->warn("{}", what);
+    } else {
+      log->warn("{} ({} such since the last report, {} in all)", what, since_last_, total_);
     }
     logged_ = true;
     last_ = now;
     since_last_ = 0;
   }
-  // Counts one rejection where nothing is logged.
-  void count() { ++total_; }
+  template <class Text>
+  void warn(spdlog::logger& log, Text&& text) {
+    warn(&log, std::forward<Text>(text));
+  }
   [[nodiscard]] uint64_t total() const { return total_; }
 
  private:

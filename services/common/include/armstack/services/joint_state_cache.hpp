@@ -66,7 +66,6 @@ class JointStateCache {
  private:
   // Each kind of refusal is logged at most once a second on its own.
   enum Refusal { unknown_joint, non_finite, ahead, older, kRefusals };
-  void refuse(Refusal kind, const std::string& why);
   dds::Reader<armstack_JointState> reader_;
   Eigen::VectorXd positions_, velocities_, torques_;
   std::vector<std::chrono::steady_clock::time_point> received_;
