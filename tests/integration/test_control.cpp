@@ -110,11 +110,11 @@ TEST_F(ControlChain, DriverRefusesASecondCommandSourceAndKeepsServing) {
     return q;
   };
   const double before = joint0();
-  // A second "controller" floods joint 0 with full torque, and with brakes,
+  // A second controller floods joint 0 with full torque, and with brakes,
   // at 10 kHz for half a second, while the real one holds the arm.
   dds::Writer<armstack_MotorCommand> rogue(
       *participant_, runtime::topics::name(robot_.name(), runtime::topics::kMotorCommand),
-      dds::profile("control"));
+      dds::with_user_data(dds::profile("control"), "controller"));
   ASSERT_TRUE(rogue.wait_for_readers(1, 5s));
   const auto until = std::chrono::steady_clock::now() + 500ms;
   int sent = 0;
@@ -137,7 +137,7 @@ TEST_F(ControlChain, DriverRefusesASecondCommandSourceAndKeepsServing) {
   const std::string driver_log = processes_[kDriver].output();
   EXPECT_NE(driver_log.find("commands from a second writer refused"), std::string::npos)
       << driver_log;
-  EXPECT_NE(driver_log.find("from a second writer"), std::string::npos) << driver_log;
+  EXPECT_NE(driver_log.find("from a second controller"), std::string::npos) << driver_log;
   // At most about one line a second for the flood, not one per command.
   size_t lines = 0;
   for (size_t at = driver_log.find("second writer refused"); at != std::string::npos;

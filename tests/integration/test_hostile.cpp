@@ -382,9 +382,15 @@ TEST_F(Hostile, AGoalFloodIsAbsorbed) {
 TEST_F(Hostile, AFloodOfCommandsFromASecondSourceIsRefused) {
   dds::Reader<armstack_JointState> states(*participant_, topic(topics::kJointState),
                                           dds::profile("state"));
-  dds::Writer<armstack_MotorCommand> rogue(*participant_, topic(topics::kMotorCommand),
-                                           dds::profile("control"));
-  ASSERT_TRUE(rogue.wait_for_readers(1, 10s));
+  // Two rogues: a writer that says nothing of itself, and one that claims
+  // to be a controller (a second controller); each sends half the flood.
+  dds::Writer<armstack_MotorCommand> anonymous(*participant_, topic(topics::kMotorCommand),
+                                               dds::profile("control"));
+  dds::Writer<armstack_MotorCommand> second_controller(
+      *participant_, topic(topics::kMotorCommand),
+      dds::with_user_data(dds::profile("control"), "controller"));
+  ASSERT_TRUE(anonymous.wait_for_readers(1, 10s));
+  ASSERT_TRUE(second_controller.wait_for_readers(1, 10s));
   // The driver's own loop, from its health reports: ticks and overruns in
   // 2 s without the flood (the same-run peer), then in 2 s of it.
   runtime::HealthMonitor health(*participant_, "arm3r");
@@ -418,7 +424,7 @@ TEST_F(Hostile, AFloodOfCommandsFromASecondSourceIsRefused) {
       c.joint = 0;
       c.torque_nm = 5.0;
       c.reference_velocity = 1.0;
-      rogue.write(c);
+      (k % 2 == 0 ? anonymous : second_controller).write(c);
     }
     next += 1ms;
     std::this_thread::sleep_until(next);
@@ -445,6 +451,7 @@ TEST_F(Hostile, AFloodOfCommandsFromASecondSourceIsRefused) {
   EXPECT_LE(overruns_flood, overruns_quiet + 0.1 * ticks_quiet + 200);
   pump(1200ms);
   EXPECT_NE(log_since_setup().find("from a second writer"), std::string::npos) << log_since_setup();
+  EXPECT_NE(log_since_setup().find("not a controller"), std::string::npos) << log_since_setup();
 }
 
 TEST_F(Hostile, JointStatesThatLieAboutTheirTimeOrJointAreIgnored) {

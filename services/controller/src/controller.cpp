@@ -30,8 +30,9 @@ Controller::Controller(const runtime::ServiceContext& context)
       joints_(context.joints),
       trajectories_(context.participant, topics::name(robot_.name(), topics::kJointTrajectory),
                     dds::profile("trajectory")),
+      // USER_DATA "controller": the drivers take commands from controllers only.
       commands_(context.participant, topics::name(robot_.name(), topics::kMotorCommand),
-                dds::profile("control")),
+                dds::with_user_data(dds::profile("control"), "controller")),
       status_(context.participant, robot_.name(), "controller", joint_mask(context.joints)),
       joint_states_(context.participant, robot_.name(), robot_.joint_count(),
                     JointStateCache::Age::by_stamp),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "armstack/dds/listener.hpp"
 #include "armstack/runtime/fixed_rate_loop.hpp"
 #include "armstack/runtime/topics.hpp"
 #include "armstack/services/arm_load.hpp"
@@ -10,10 +11,10 @@
 namespace armstack::services {
 
 namespace {
-// Keep-last 64 per joint, not the profile's 1: with one sample per joint, a
-// second writer's flood would displace the controller's commands before a
-// tick takes them (and brake the arm); with 64, a flood of up to 64
-// commands per joint and tick leaves the controller's among them.
+// Keep-last 64 per joint, not the profile's 1: the listener takes each
+// sample as it arrives, but samples that arrive while it runs (several
+// writers, several threads) wait in the history, and a flood's must not
+// displace the controller's there.
 dds::QosProfile command_reader_profile() {
   dds::QosProfile p = dds::profile("control");
   p.history_depth = 64;
@@ -49,11 +50,12 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
   }
   for (uint32_t j : context.joints) {
     const auto& joint = robot_.proto.joints(static_cast<int>(j));
-    Joint entry{j, plant::Drive(drives[j]), std::nullopt, 0.0, {}, true, 0, {}, {}};
+    Joint entry{j, plant::Drive(drives[j]), std::nullopt, {}, true};
     entry.drive.reset(joint.initial_position_rad());
     if (has_load && !all_joints) entry.load.emplace(load, static_cast<int>(j));
     slot_of_joint_[j] = static_cast<int>(joints_.size());
     joints_.push_back(std::move(entry));
+    intake_.emplace_back();
     log_->info(
         "joint {} ({}): J_eq {} kg m^2, B_eq {} N m s/rad, gear ratio {}, torque limit {} "
         "N m, starts at {} rad",
@@ -76,7 +78,19 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
                           : "arm load from the other joints' published states");
 }
 
-void MotorDriver::take_commands() {
+bool MotorDriver::is_controller(dds_instance_handle_t writer) {
+  if (const auto it = writer_is_controller_.find(writer); it != writer_is_controller_.end()) {
+    return it->second;
+  }
+  // A matched writer's USER_DATA does not change: asked once, so a flood
+  // costs no DDS query per sample. One not matched (any more) is asked again.
+  const auto user_data = dds::matched_writer_user_data(commands_.handle(), writer);
+  if (!user_data) return false;
+  return writer_is_controller_.emplace(writer, *user_data == "controller").first->second;
+}
+
+void MotorDriver::receive_commands() {
+  const std::lock_guard lock(intake_mutex_);
   commands_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t& info) {
     // The clocks are read once the command is here: one read before the
     // take could precede a command sent during a stall in between.
@@ -96,7 +110,16 @@ void MotorDriver::take_commands() {
       });
       return;
     }
-    Joint& joint = joints_[static_cast<size_t>(slot_of_joint_[c.joint])];
+    if (!is_controller(info.publication_handle)) {
+      not_a_controller_.warn(*log_, [&] {
+        return fmt::format(
+            "joint {}: commands from a writer that is not a controller refused (its USER_DATA "
+            "must say \"controller\")",
+            c.joint);
+      });
+      return;
+    }
+    JointIntake& joint = intake_[static_cast<size_t>(slot_of_joint_[c.joint])];
     if (joint.source != info.publication_handle) {
       const bool active = joint.source != 0 && now - joint.source_heard < command_timeout_;
       if (active) {
@@ -112,21 +135,29 @@ void MotorDriver::take_commands() {
       joint.source = info.publication_handle;
     }
     joint.source_heard = now;
-    joint.torque_command = c.brake ? 0.0 : c.torque_nm;
     // The watchdog counts from when the command was sent (its stamp, against
     // the sender's clock offset: runtime::StampAge): one that waited while
     // this driver was descheduled or stopped is as old as it is.
     const auto age = std::chrono::duration_cast<Clock::duration>(
         joint.command_age.age(c.stamp.source_time_ns, now_ns));
-    joint.command_received = c.brake ? Clock::time_point{} : now - age;
+    joint.latest = Command{c.brake ? 0.0 : c.torque_nm, c.brake ? Clock::time_point{} : now - age};
   });
+}
+
+void MotorDriver::apply_commands() {
+  const std::lock_guard lock(intake_mutex_);
+  for (size_t i = 0; i < joints_.size(); ++i) {
+    if (!intake_[i].latest) continue;
+    joints_[i].command = *intake_[i].latest;
+    intake_[i].latest.reset();
+  }
 }
 
 bool MotorDriver::update_brakes(Clock::time_point t) {
   bool all_braked = true;
   for (Joint& joint : joints_) {
     // The watchdog: commands older than this engage the brake.
-    const bool braked = t - joint.command_received > command_timeout_;
+    const bool braked = t - joint.command.received > command_timeout_;
     if (braked != joint.braked) {
       log_->info("joint {}: brake {}", joint.index,
                  braked ? "engaged (no fresh commands)" : "released");
@@ -203,7 +234,7 @@ void MotorDriver::advance_to(Clock::time_point now, int64_t now_ns) {
 
 void MotorDriver::step_coupled(double dt) {
   for (const Joint& joint : joints_)
-    command_[joint.index] = joint.braked ? 0.0 : joint.torque_command;
+    command_[joint.index] = joint.braked ? 0.0 : joint.command.torque;
   held_ = plant_->joint_positions();
   if (!plant::advanced(plant_->step(command_, plant::CommandMode::torque, dt))) {
     if (!load_error_logged_) {
@@ -268,7 +299,7 @@ void MotorDriver::step_separately(double dt, int64_t at_ns) {
     double load = 0.0;
     if (joint.load) {
       const auto torque = joint.load->load_torque(q_, qd_, qdd_others_, joint.drive,
-                                                  joint.torque_command, plant::CommandMode::torque);
+                                                  joint.command.torque, plant::CommandMode::torque);
       if (torque) {
         load = *torque;
       } else if (!load_error_logged_) {
@@ -277,7 +308,7 @@ void MotorDriver::step_separately(double dt, int64_t at_ns) {
         load_error_logged_ = true;
       }
     }
-    (void)joint.drive.step(joint.torque_command, plant::CommandMode::torque, load, dt);
+    (void)joint.drive.step(joint.command.torque, plant::CommandMode::torque, load, dt);
   }
 }
 
@@ -307,6 +338,10 @@ void MotorDriver::run(const runtime::StopSource& stop) {
   health_.set(runtime::ServiceState::ready);
   uint64_t ticks = 0;
   sim_time_ = Clock::now();
+  std::optional<dds::DataAvailableListener> intake;
+  intake.emplace(
+      commands_.handle(), [this] { receive_commands(); },
+      [this](const std::string& e) { log_->error("command intake: {}", e); });
   while (!stop.stop_requested()) {
     loop.wait_next();
     const auto now = Clock::now();
@@ -315,19 +350,24 @@ void MotorDriver::run(const runtime::StopSource& stop) {
     // Stamped with the instant they describe (sim_time_ on the wall clock).
     publish_states(now_ns -
                    std::chrono::duration_cast<std::chrono::nanoseconds>(now - sim_time_).count());
-    take_commands();  // these act from now on
+    apply_commands();  // these act from now on
     update_brakes(now);
     if (++ticks % 100 == 0) health_.set_loop(loop.statistics());
   }
+  intake.reset();  // no callback runs from here on
   log_->info("loop statistics: {}", runtime::format(loop.statistics(), loop.period_s() * 1e6));
   if (dropped_ > Clock::duration::zero()) {
     log_->warn("simulated time dropped because the host was too slow: {:.1f} ms",
                std::chrono::duration<double, std::milli>(dropped_).count());
   }
-  const uint64_t refused = unknown_joint_.total() + non_finite_.total() + second_source_.total();
+  const uint64_t refused = unknown_joint_.total() + non_finite_.total() +
+                           not_a_controller_.total() + second_source_.total();
   if (refused > 0) {
-    log_->warn("commands refused: {} for unknown joints, {} non-finite, {} from a second writer",
-               unknown_joint_.total(), non_finite_.total(), second_source_.total());
+    log_->warn(
+        "commands refused: {} for unknown joints, {} non-finite, {} from writers that are not "
+        "controllers, {} from a second controller",
+        unknown_joint_.total(), non_finite_.total(), not_a_controller_.total(),
+        second_source_.total());
   }
 }
 

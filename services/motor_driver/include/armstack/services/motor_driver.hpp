@@ -19,11 +19,15 @@
 // simulate in real time the lag stops shrinking, and beyond kMaxLag the time
 // is dropped (logged).
 //
-// One command source per joint: commands from a second writer (another
-// controller, a stray or hostile participant) are refused while the joint's
-// controller is active, counted and logged, never mixed in; a writer takes
-// over once the previous one has been silent for the command timeout (a
-// restarted controller).
+// One command source per joint, and only a controller: commands from a
+// writer that does not say it is one (its USER_DATA, "controller") are
+// refused, and so are those from a second controller while the joint's
+// controller is active, counted and logged, never mixed in; a controller
+// takes over once the previous one has been silent for the command timeout
+// (a restarted controller). Commands are taken as they arrive (a listener):
+// taken once a tick, a flood's samples would displace the controller's from
+// the reader's history before the tick, brake the arm, and hand the joint
+// to the flood's writer once the controller seemed silent.
 //
 // The arm's rigid-body load (robot config `load { … }`):
 // - a driver serving every joint integrates the coupled arm exactly
@@ -38,7 +42,10 @@
 //   tests).
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <unordered_map>
+#include <vector>
 
 #include "armstack/dds/topic.hpp"
 #include "armstack/plant/arm_plant.hpp"
@@ -58,21 +65,38 @@ class MotorDriver final : public runtime::Service {
  private:
   using Clock = std::chrono::steady_clock;
 
+  // A joint's latest command as the loop uses it: taken from the intake at a
+  // tick, it acts from that tick on.
+  struct Command {
+    double torque = 0;
+    Clock::time_point received{};  // {} = brake commanded
+  };
+
   struct Joint {
     uint32_t index;
     plant::Drive drive;  // used when the joints are not all here (else plant_)
     std::optional<plant::JointLoadModel> load;
-    double torque_command = 0;
-    Clock::time_point command_received{};  // {} = brake commanded
+    Command command;
     bool braked = true;
+  };
+
+  // One joint's side of the intake, written by the listener under
+  // intake_mutex_.
+  struct JointIntake {
     // The controller commanding this joint (its writer) and when it last
     // did: commands from another writer are refused while it is active.
     dds_instance_handle_t source = 0;
     Clock::time_point source_heard{};
     runtime::StampAge command_age;
+    std::optional<Command> latest;  // arrived since the last tick
   };
 
-  void take_commands();
+  // The listener's callback: takes every command that arrived.
+  void receive_commands();
+  // At a tick: the commands received since the last one.
+  void apply_commands();
+  // Whether `writer` says it is a controller (asked of DDS once per writer).
+  bool is_controller(dds_instance_handle_t writer);
   // Integrates from sim_time_ to `now` (see the top of this file); `now` and
   // `now_ns` are the same instant on the steady and wall clocks.
   void advance_to(Clock::time_point now, int64_t now_ns);
@@ -89,6 +113,9 @@ class MotorDriver final : public runtime::Service {
   dds::Reader<armstack_MotorCommand> commands_;
   dds::Writer<armstack_JointState> states_;
   std::vector<Joint> joints_;
+  std::mutex intake_mutex_;
+  std::vector<JointIntake> intake_;  // one per entry of joints_
+  std::unordered_map<dds_instance_handle_t, bool> writer_is_controller_;
   std::vector<int> slot_of_joint_;  // robot joint index -> entry in joints_, -1 when not ours
   runtime::RealtimeMode realtime_;
   Clock::duration command_timeout_;
@@ -109,8 +136,9 @@ class MotorDriver final : public runtime::Service {
   // Workspace, one entry per robot joint, sized once (no allocation per tick).
   Eigen::VectorXd command_, q_, qd_, held_, qdd_others_, others_q_;
   bool load_error_logged_ = false;
-  // Refused commands, each kind logged at most once a second.
-  runtime::ThrottledLog unknown_joint_, non_finite_, second_source_;
+  // Refused commands, each kind logged at most once a second (under
+  // intake_mutex_).
+  runtime::ThrottledLog unknown_joint_, non_finite_, not_a_controller_, second_source_;
 };
 
 }  // namespace armstack::services
