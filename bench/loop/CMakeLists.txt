@@ -6,7 +6,7 @@ if(NOT TARGET armstack::service_common)
 endif()
 
 add_executable(bench_loop bench_loop.cpp)
-target_link_libraries(bench_loop PRIVATE armstack_bench_support armstack::service_controller
+target_link_libraries(bench_loop PRIVATE armstack_bench_support armstack::service_controller armstack::launch
   nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
 armstack_warnings(bench_loop)
 add_dependencies(bench_loop armstack armstack_motor_driver armstack_controller armstack_ik

@@ -1,10 +1,12 @@
 // bench_loop: how steadily the stack's 1 kHz loops keep time, and what they cost.
 //
 // Per phase ("idle", then "loaded" with one busy process spinning for the whole
-// phase, i.e. the other core of a 2-core machine), this starts an arm3r motor
-// driver and controller as separate processes (`--realtime auto`: SCHED_FIFO and
-// locked memory when the system allows) on a private domain, waits until the
-// controller is ready (holding the arm), and runs them for --seconds. At the end
+// phase, i.e. the other core of a 2-core machine), this runs the arm3r chain a
+// process per service under the supervisor (launch::chain_deployment; the motor
+// driver and controller with `--realtime auto`: SCHED_FIFO and locked memory
+// when the system allows, the planner and ik idle) on a private domain, waits
+// until every process is ready (the controller holding the arm), and runs it
+// for --seconds. At the end
 // it reads each loop's statistics from its last health sample (cumulative since
 // the loop started: period p50/p99/max, |period - nominal| p99/max, overruns) and
 // the CPU time of each process from /proc (utime + stime over the phase).
@@ -32,6 +34,8 @@
 
 #include "armstack/bench/support.hpp"
 #include "armstack/dds/entity.hpp"
+#include "armstack/launch/chain.hpp"
+#include "armstack/launch/supervisor.hpp"
 #include "armstack/runtime/fixed_rate_loop.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/realtime.hpp"
@@ -121,11 +125,64 @@ pid_t start(const std::vector<std::string>& argv, const fs::path& log,
   return pid;
 }
 
+// The arm3r chain under the supervisor, each process's output in
+// <logs>/<tag>-<process>.log; the driver and controller with --realtime auto.
+class Chain {
+ public:
+  Chain(const Paths& paths, uint32_t domain, const std::string& tag,
+        const std::map<std::string, std::string>& env, const fs::path& control_log = {})
+      : logs_(paths.logs), tag_(tag) {
+    launch::ChainSpec spec;
+    spec.robot_path = (paths.source / "deploy/robots/arm3r.pbtxt").string();
+    spec.max_restarts = 0;  // a process that dies ends the run (reported)
+    spec.arguments["motor_driver"] = {"--realtime", "auto"};
+    spec.arguments["controller"] = {"--realtime", "auto"};
+    if (!control_log.empty()) {
+      spec.arguments["controller"].insert(spec.arguments["controller"].end(),
+                                          {"--control-log", control_log.string()});
+    }
+    deployment_ = launch::chain_deployment(spec, logs_ / (tag_ + "-deployment.pbtxt"));
+    for (const auto& p : deployment_.processes) fs::remove(log_path(p.name));
+    fs::remove(log_path("launch"));
+    launch::SupervisorOptions options;
+    options.domain = domain;
+    options.bin_dir = paths.bin;
+    options.env = env;
+    options.on_line = [this](const std::string& who, const std::string& line) {
+      std::ofstream(log_path(who), std::ios::app) << line << "\n";
+    };
+    supervisor_ = std::make_unique<launch::BackgroundSupervisor>(deployment_, options);
+  }
+  Chain(const Chain&) = delete;
+  Chain& operator=(const Chain&) = delete;
+  ~Chain() { (void)stop(); }
+
+  bool wait_ready(std::chrono::seconds timeout, const runtime::StopSource& stop) {
+    return supervisor_->wait_ready(timeout, &stop);
+  }
+  pid_t pid(const std::string& process) {
+    return supervisor_->with([&](launch::Supervisor& s) { return s.process(process).pid; });
+  }
+  // One process (the controller: flushes its control log).
+  int stop_process(const std::string& process) {
+    return supervisor_->with([&](launch::Supervisor& s) { return s.stop_process(process); });
+  }
+  // 0 when every process stopped cleanly.
+  int stop() { return supervisor_ ? supervisor_->stop() : 0; }
+  [[nodiscard]] fs::path log_path(const std::string& process) const {
+    return logs_ / (tag_ + "-" + process + ".log");
+  }
+
+ private:
+  fs::path logs_;
+  std::string tag_;
+  config::LoadedDeployment deployment_;
+  std::unique_ptr<launch::BackgroundSupervisor> supervisor_;
+};
+
 Json run_phase(const std::string& phase, const Options& o, uint32_t domain, const Paths& paths,
                const runtime::StopSource& stop) {
   fs::create_directories(paths.logs);
-  const std::string robot = (paths.source / "deploy/robots/arm3r.pbtxt").string();
-  const std::string d = std::to_string(domain);
   const std::string seconds = std::to_string(o.seconds);
   std::optional<Child> burner;
   if (phase == "loaded") {
@@ -133,30 +190,19 @@ Json run_phase(const std::string& phase, const Options& o, uint32_t domain, cons
                          paths.logs / "loop-burn.log"),
                    "burner");
   }
-  Child driver(start({(paths.bin / "armstack_motor_driver").string(), "--robot", robot, "--domain",
-                      d, "--realtime", "auto"},
-                     paths.logs / ("loop-" + phase + "-motor_driver.log")),
-               "motor_driver");
-  Child controller(start({(paths.bin / "armstack_controller").string(), "--robot", robot,
-                          "--domain", d, "--realtime", "auto"},
-                         paths.logs / ("loop-" + phase + "-controller.log")),
-                   "controller");
+  Chain chain(paths, domain, "loop-" + phase, {});
+  if (!chain.wait_ready(30s, stop)) {
+    throw std::runtime_error("the chain was not ready within 30 s (see " + paths.logs.string() +
+                             "/loop-" + phase + "-*.log)");
+  }
+  const pid_t controller = chain.pid("controller");
+  const pid_t driver = chain.pid("motor_driver");
   dds::Participant participant(dds::DomainOptions{domain, {}});
   runtime::HealthMonitor health(participant, "arm3r");
-  const auto ready_deadline = Clock::now() + 30s;
-  while (!health.ready("controller")) {
-    if (Clock::now() > ready_deadline || stop.stop_requested()) {
-      throw std::runtime_error("the controller was not ready within 30 s (see " +
-                               paths.logs.string() + "/loop-" + phase + "-controller.log)");
-    }
-    if (controller.poll() || driver.poll()) throw std::runtime_error("a service exited early");
-    std::this_thread::sleep_for(20ms);
-    health.update();
-  }
   const fs::path bare_out = paths.logs / ("loop-" + phase + "-bare.json");
   Child bare(start({paths.self.string(), "--bare-loop", seconds}, bare_out), "bare loop");
-  const double cpu0_controller = cpu_seconds(controller.pid());
-  const double cpu0_driver = cpu_seconds(driver.pid());
+  const double cpu0_controller = cpu_seconds(controller);
+  const double cpu0_driver = cpu_seconds(driver);
   const auto t0 = Clock::now();
   if (!o.json) std::cerr << "[" << phase << "] running " << o.seconds << " s\n";
   while (Clock::now() - t0 < std::chrono::seconds(o.seconds) && !stop.stop_requested()) {
@@ -164,10 +210,10 @@ Json run_phase(const std::string& phase, const Options& o, uint32_t domain, cons
     health.update();
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  const double cpu_controller = cpu_seconds(controller.pid()) - cpu0_controller;
-  const double cpu_driver = cpu_seconds(driver.pid()) - cpu0_driver;
-  const int fifo_controller = fifo_threads(controller.pid());
-  const int fifo_driver = fifo_threads(driver.pid());
+  const double cpu_controller = cpu_seconds(controller) - cpu0_controller;
+  const double cpu_driver = cpu_seconds(driver) - cpu0_driver;
+  const int fifo_controller = fifo_threads(controller);
+  const int fifo_driver = fifo_threads(driver);
   // The last health sample (10 Hz) of each loop.
   std::this_thread::sleep_for(150ms);
   health.update();
@@ -175,8 +221,7 @@ Json run_phase(const std::string& phase, const Options& o, uint32_t domain, cons
   const size_t joints = 3;
   for (const auto& [key, e] : health.entries()) {
     if (e.service != "controller" && e.service != "motor_driver") continue;
-    if (e.instance !=
-        static_cast<uint32_t>(e.service == "controller" ? controller.pid() : driver.pid())) {
+    if (e.instance != static_cast<uint32_t>(e.service == "controller" ? controller : driver)) {
       continue;
     }
     const bool is_controller = e.service == "controller";
@@ -196,7 +241,7 @@ Json run_phase(const std::string& phase, const Options& o, uint32_t domain, cons
   if (std::getline(bare_in, bare_line) && !bare_line.empty()) {
     out["bare_loop"] = Json::parse(bare_line);
   }
-  if (controller.stop(5s) != 0 || driver.stop(5s) != 0) {
+  if (chain.stop() != 0) {
     std::cerr << "bench_loop: a service did not stop cleanly (see " << paths.logs.string() << ")\n";
   }
   if (burner) (void)burner->stop(2s);
@@ -221,17 +266,7 @@ Json tracking_run(const StallSetting& setting, int run, uint32_t domain, const P
                                     ",controller:" + length + std::to_string(2 * run + 2);
   }
   const fs::path control_log = paths.logs / (tag + "-control.csv");
-  std::vector<std::unique_ptr<Child>> services;
-  for (const std::string service : {"motor_driver", "controller", "ik", "planner"}) {
-    std::vector<std::string> argv{(paths.bin / ("armstack_" + service)).string(), "--robot",
-                                  robot_file, "--domain", d};
-    if (service == "controller") argv.insert(argv.end(), {"--control-log", control_log.string()});
-    if (service == "motor_driver" || service == "controller") {
-      argv.insert(argv.end(), {"--realtime", "auto"});
-    }
-    services.push_back(std::make_unique<Child>(
-        start(argv, paths.logs / (tag + "-" + service + ".log"), env), service));
-  }
+  Chain chain(paths, domain, tag, env, control_log);
   Child bare(start({paths.self.string(), "--bare-loop", "6"}, paths.logs / (tag + "-bare.json")),
              "bare loop");
   const fs::path goal_out = paths.logs / (tag + "-goal.json");
@@ -243,8 +278,8 @@ Json tracking_run(const StallSetting& setting, int run, uint32_t domain, const P
   while (!goal.poll() && Clock::now() < deadline) std::this_thread::sleep_for(20ms);
   const int goal_exit = goal.stop(1s);
   // Stopping the controller flushes its log.
-  (void)services[1]->stop(5s);
-  for (auto& service : services) (void)service->stop(5s);
+  (void)chain.stop_process("controller");
+  (void)chain.stop();
   const auto bare_deadline = Clock::now() + 10s;
   while (!bare.poll() && Clock::now() < bare_deadline) std::this_thread::sleep_for(10ms);
   Json out;
@@ -357,8 +392,9 @@ int run(const Options& o) {
   out["seconds"] = o.seconds;
   out["rate_hz"] = 1000;
   out["method"] =
-      "controller and motor driver as separate processes (arm3r, --realtime auto), statistics "
-      "from their last health sample; jitter = |period - 1000 us|; cpu from /proc utime+stime; "
+      "controller and motor driver of the arm3r chain, a process per service under the "
+      "supervisor (--realtime auto; planner and ik idle), statistics from their last health "
+      "sample; jitter = |period - 1000 us|; cpu from /proc utime+stime; "
       "bare_loop = the same FixedRateLoop with no DDS and no work, run alongside as the peer";
   Json phases = Json::object();
   bool met = true;

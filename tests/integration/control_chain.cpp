@@ -1,7 +1,5 @@
 #include "control_chain.hpp"
 
-#include <signal.h>
-
 #include <algorithm>
 #include <thread>
 
@@ -24,15 +22,14 @@ void ControlChainTest::start(const std::string& robot_file,
   logs_ = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/logs/" + name;
   std::filesystem::create_directories(logs_);
   control_log_ = logs_ + "/control.csv";
-  std::vector<std::string> services{"armstack_motor_driver", "armstack_controller", "armstack_ik",
-                                    "armstack_planner"};
-  if (with_gripper) services.emplace_back("armstack_gripper");
-  for (const std::string& service : services) {
-    std::vector<std::string> argv{bin(service), "--robot", config_, "--domain",
-                                  std::to_string(domain_.id())};
-    if (service == "armstack_controller") argv.insert(argv.end(), {"--control-log", control_log_});
-    processes_.emplace_back(argv, env_, logs_ + "/" + service + ".log");
-  }
+  ServiceChainOptions chain;
+  chain.robot_path = config_;
+  chain.domain = domain_.id();
+  chain.env = env_;
+  chain.logs = logs_;
+  chain.gripper = with_gripper;
+  chain.arguments[kController] = {"--control-log", control_log_};
+  chain_ = std::make_unique<ServiceChain>(chain);
   participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain_.id(), {}});
   states_ = std::make_unique<dds::Reader<armstack_JointState>>(
       *participant_, runtime::topics::name(robot_.name(), runtime::topics::kJointState),
@@ -44,21 +41,18 @@ void ControlChainTest::start(const std::string& robot_file,
   wait_until(
       [&] { return health_->ready("planner") && (!with_gripper || health_->ready("gripper")); },
       20s, "services ready");
+  ASSERT_TRUE(chain_->wait_ready(20s)) << logs();
 }
 
 void ControlChainTest::TearDown() {
-  for (auto& p : processes_) ::kill(p.pid(), SIGCONT);  // never leave one stopped
-  for (auto it = processes_.rbegin(); it != processes_.rend(); ++it) {
-    if (!it->poll()) {
-      EXPECT_EQ(it->stop(), 0) << it->name() << ":\n" << it->output();
-    }
+  if (chain_) {
+    const std::string problems = chain_->stop();  // thaws a frozen one first
+    EXPECT_EQ(problems, "") << chain_->logs();
   }
 }
 
 std::string ControlChainTest::logs() const {
-  std::string text;
-  for (const auto& p : processes_) text += "---- " + p.name() + "\n" + p.output();
-  return text;
+  return chain_ ? chain_->logs() : std::string();
 }
 
 CommandResult ControlChainTest::cli(std::vector<std::string> args) {

@@ -1,7 +1,8 @@
 #pragma once
 // The control chain as separate processes (motor driver, controller with a
 // --control-log, ik, planner, and the gripper for robots with one) on a
-// private domain, with the helpers the control and stall tests share.
+// private domain under the supervisor (testing::ServiceChain), with the
+// helpers the control and stall tests share.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -17,6 +18,7 @@
 #include "armstack/runtime/health.hpp"
 #include "armstack/services/control_log.hpp"
 #include "armstack/testing/process.hpp"
+#include "armstack/testing/service_chain.hpp"
 #include "armstack/testing/test_domain.hpp"
 
 namespace armstack::testing {
@@ -25,7 +27,11 @@ using services::TrackingError;
 
 class ControlChainTest : public ::testing::Test {
  protected:
-  enum Service { kDriver, kController, kIk, kPlanner, kGripper };
+  // The processes' names in the chain's deployment.
+  static constexpr const char* kDriver = "motor_driver";
+  static constexpr const char* kController = "controller";
+  static constexpr const char* kIk = "ik";
+  static constexpr const char* kPlanner = "planner";
 
   // Starts the chain for deploy/robots/<robot_file> with `extra_env` added to
   // every service's environment, and waits until the planner (and the
@@ -68,7 +74,7 @@ class ControlChainTest : public ::testing::Test {
   std::string config_, logs_, control_log_;
   config::RobotConfig robot_;
   std::map<std::string, std::string> env_;
-  std::vector<Process> processes_;
+  std::unique_ptr<ServiceChain> chain_;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Reader<armstack_JointState>> states_;
   std::unique_ptr<dds::Reader<armstack_GoalStatus>> statuses_;

@@ -26,7 +26,7 @@ TEST_F(ControlChain, Arm3RLinMoveTracksWithinAMillimetre) {
       cli({"goal", "--xyz", "0.35", "0.25", "0.55", "--duration", "2.0", "--wait", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err << logs();
   const json result = json::parse(r.out);
-  processes_[kController].stop();  // flushes the control log
+  EXPECT_EQ(chain_->stop_process(kController), 0);  // flushes the control log
   const auto [rms, worst, rows] = tracking_error(result["goal_id"].get<uint64_t>());
   RecordProperty("rms_tracking_error_mm", std::to_string(rms * 1e3));
   RecordProperty("max_tracking_error_mm", std::to_string(worst * 1e3));
@@ -44,7 +44,7 @@ TEST_F(ControlChain, FiveBarPaperMoveAToBTracksWithinAMillimetre) {
   r = cli({"goal", "--xyz", "0.04", "0.29", "0", "--duration", "5.0", "--wait", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err << logs();
   const json result = json::parse(r.out);
-  processes_[kController].stop();
+  EXPECT_EQ(chain_->stop_process(kController), 0);
   const auto [rms, worst, rows] = tracking_error(result["goal_id"].get<uint64_t>());
   RecordProperty("rms_tracking_error_mm", std::to_string(rms * 1e3));
   std::printf("five-bar A->B, 5 s: RMS Cartesian tracking error %.4f mm, largest %.4f mm\n",
@@ -55,7 +55,7 @@ TEST_F(ControlChain, FiveBarPaperMoveAToBTracksWithinAMillimetre) {
 
 TEST_F(ControlChain, ControllerWithoutJointStatesBrakesReportsAndRecovers) {
   start("arm3r.pbtxt");
-  ASSERT_EQ(::kill(processes_[kDriver].pid(), SIGSTOP), 0);
+  chain_->signal(kDriver, SIGSTOP);
   wait_until(
       [&] {
         const auto* c = entry("controller");
@@ -63,7 +63,7 @@ TEST_F(ControlChain, ControllerWithoutJointStatesBrakesReportsAndRecovers) {
                c->detail.find("braked") != std::string::npos;
       },
       3s, "the controller to report braked joints");
-  ASSERT_EQ(::kill(processes_[kDriver].pid(), SIGCONT), 0);
+  chain_->signal(kDriver, SIGCONT);
   // The brake commands sent meanwhile reach the driver when it resumes.
   wait_until([&] { return health_->ready("controller", 200ms); }, 5s, "the controller to recover");
   const auto r =
@@ -74,10 +74,10 @@ TEST_F(ControlChain, ControllerWithoutJointStatesBrakesReportsAndRecovers) {
 TEST_F(ControlChain, DriverWithoutCommandsBrakesAndReleasesWhenTheyReturn) {
   start("arm3r.pbtxt");
   for (bool b : braked_flags()) ASSERT_FALSE(b) << "braked before the controller stopped";
-  ASSERT_EQ(::kill(processes_[kController].pid(), SIGSTOP), 0);
+  chain_->signal(kController, SIGSTOP);
   // watchdogs.command_timeout_s is 0.1 s; waited for, not slept on.
   EXPECT_TRUE(wait_braked(true, 5s)) << "a joint is not braked";
-  ASSERT_EQ(::kill(processes_[kController].pid(), SIGCONT), 0);
+  chain_->signal(kController, SIGCONT);
   EXPECT_TRUE(wait_braked(false, 5s)) << "a joint stayed braked";
 }
 
@@ -88,12 +88,11 @@ TEST_F(ControlChain, ControllerHoldsWhenTheTrajectorySourceDies) {
   const uint64_t id = json::parse(r.out)["goal_id"];
   ASSERT_EQ(wait_status(id, armstack_GOAL_EXECUTING, 5s), armstack_GOAL_EXECUTING) << logs();
   std::this_thread::sleep_for(500ms);
-  ASSERT_EQ(::kill(processes_[kIk].pid(), SIGKILL), 0);  // LIN trajectories come from the ik
+  chain_->signal(kIk, SIGKILL);  // LIN trajectories come from the ik
   std::string text;
   // The stage timeout is 1 s (no health from the ik that long).
   ASSERT_EQ(wait_status(id, armstack_GOAL_ABORTED, 3s, &text), armstack_GOAL_ABORTED) << logs();
   EXPECT_NE(text.find("the ik service stopped answering"), std::string::npos) << text;
-  (void)processes_[kIk].wait(1s);
 }
 
 TEST_F(ControlChain, DriverRefusesASecondCommandSourceAndKeepsServing) {
@@ -133,8 +132,8 @@ TEST_F(ControlChain, DriverRefusesASecondCommandSourceAndKeepsServing) {
   const auto r =
       cli({"goal", "--xyz", "0.3", "0.2", "0.6", "--duration", "1.0", "--wait", "--json"});
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err << logs();
-  processes_[kDriver].stop();
-  const std::string driver_log = processes_[kDriver].output();
+  EXPECT_EQ(chain_->stop_process(kDriver), 0);
+  const std::string driver_log = chain_->output(kDriver);
   EXPECT_NE(driver_log.find("commands from a second writer refused"), std::string::npos)
       << driver_log;
   EXPECT_NE(driver_log.find("from a second controller"), std::string::npos) << driver_log;

@@ -13,13 +13,13 @@
 #include "armstack/services/joint_state_cache.hpp"
 #include "armstack/testing/joint_states.hpp"
 #include "armstack/testing/process.hpp"
+#include "armstack/testing/service_chain.hpp"
 #include "armstack/testing/test_domain.hpp"
 
 namespace armstack {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::Process;
 
 class Pipeline : public ::testing::Test {
  protected:
@@ -32,43 +32,29 @@ class Pipeline : public ::testing::Test {
     env_ = {{"ARMSTACK_DOMAIN", std::to_string(domain_.id())}};
     const std::string logs = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/logs/" +
                              ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::vector<std::string> services{"armstack_motor_driver", "armstack_controller", "armstack_ik",
-                                      "armstack_planner"};
-    if (robot_.proto.has_gripper()) services.emplace_back("armstack_gripper");
-    if (all_in_one_) services = {"armstack_allinone"};
-    for (const std::string& service : services) {
-      processes_.emplace_back(
-          std::vector<std::string>{testing::bin(service), "--robot", config_path_, "--domain",
-                                   std::to_string(domain_.id())},
-          env_, logs + "/" + service + ".log");
-    }
+    testing::ServiceChainOptions chain;
+    chain.robot_path = config_path_;
+    chain.domain = domain_.id();
+    chain.env = env_;
+    chain.logs = logs;
+    chain.all_in_one = all_in_one_;
+    chain.gripper = robot_.proto.has_gripper();
+    chain_ = std::make_unique<testing::ServiceChain>(chain);
     participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain_.id(), {}});
     states_ = std::make_unique<services::JointStateCache>(*participant_, robot_.name(),
                                                           robot_.joint_count());
     // Event: the planner reports ready only once the whole chain is connected.
-    runtime::HealthMonitor health(*participant_, robot_.name());
-    const auto deadline = std::chrono::steady_clock::now() + 20s;
-    while (!health.ready("planner")) {
-      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "services not ready:\n"
-                                                            << logs_text();
-      health.reader().wait_for_writers(1, 100ms);
-      std::this_thread::sleep_for(5ms);
-      health.update();
-    }
+    ASSERT_TRUE(chain_->wait_ready(20s)) << "services not ready:\n" << logs_text();
   }
 
   void TearDown() override {
-    // Stop in reverse order by PID; every service must exit cleanly (code 0).
-    for (auto it = processes_.rbegin(); it != processes_.rend(); ++it) {
-      EXPECT_EQ(it->stop(), 0) << it->name() << " did not stop cleanly:\n" << it->output();
+    // Stopped in reverse order by PID; every service must exit cleanly (code 0).
+    if (chain_) {
+      EXPECT_EQ(chain_->stop(), "") << logs_text();
     }
   }
 
-  std::string logs_text() const {
-    std::string text;
-    for (const auto& p : processes_) text += "---- " + p.name() + "\n" + p.output();
-    return text;
-  }
+  std::string logs_text() const { return chain_ ? chain_->logs() : std::string(); }
 
   testing::CommandResult goal(double x, double y, double z, double duration,
                               std::vector<std::string> extra = {"--wait"}) {
@@ -95,7 +81,7 @@ class Pipeline : public ::testing::Test {
   bool all_in_one_;
   config::RobotConfig robot_;
   std::map<std::string, std::string> env_;
-  std::vector<Process> processes_;
+  std::unique_ptr<testing::ServiceChain> chain_;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<services::JointStateCache> states_;
 };

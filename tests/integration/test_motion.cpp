@@ -16,6 +16,7 @@
 #include "armstack/services/joint_state_cache.hpp"
 #include "armstack/testing/joint_states.hpp"
 #include "armstack/testing/process.hpp"
+#include "armstack/testing/service_chain.hpp"
 #include "armstack/testing/test_domain.hpp"
 
 namespace armstack {
@@ -74,12 +75,13 @@ class Motion : public ::testing::Test {
     env_ = {{"ARMSTACK_DOMAIN", std::to_string(domain_.id())}};
     const std::string logs = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/logs/" +
                              ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    for (const char* service : {"armstack_motor_driver", "armstack_controller", "armstack_ik",
-                                "armstack_planner", "armstack_gripper"}) {
-      processes_.emplace_back(std::vector<std::string>{testing::bin(service), "--robot", config_,
-                                                       "--domain", std::to_string(domain_.id())},
-                              env_, logs + "/" + service + ".log");
-    }
+    testing::ServiceChainOptions chain;
+    chain.robot_path = config_;
+    chain.domain = domain_.id();
+    chain.env = env_;
+    chain.logs = logs;
+    chain.gripper = true;
+    chain_ = std::make_unique<testing::ServiceChain>(chain);
     participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain_.id(), {}});
     states_ = std::make_unique<services::JointStateCache>(*participant_, robot_.name(), 3);
     recorder_ = std::make_unique<CommandRecorder>(*participant_, robot_.name());
@@ -89,19 +91,13 @@ class Motion : public ::testing::Test {
     statuses_ = std::make_unique<dds::Reader<armstack_GoalStatus>>(
         *participant_, runtime::topics::name(robot_.name(), runtime::topics::kGoalStatus),
         every_status);
-    runtime::HealthMonitor health(*participant_, robot_.name());
-    const auto deadline = std::chrono::steady_clock::now() + 20s;
-    while (!health.ready("planner") || !health.ready("gripper")) {
-      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "services not ready";
-      std::this_thread::sleep_for(5ms);
-      health.update();
-    }
+    ASSERT_TRUE(chain_->wait_ready(20s)) << "services not ready\n" << chain_->logs();
   }
 
   void TearDown() override {
     recorder_.reset();
-    for (auto it = processes_.rbegin(); it != processes_.rend(); ++it) {
-      EXPECT_EQ(it->stop(), 0) << it->name() << ":\n" << it->output();
+    if (chain_) {
+      EXPECT_EQ(chain_->stop(), "") << chain_->logs();
     }
   }
 
@@ -165,7 +161,7 @@ class Motion : public ::testing::Test {
   std::string config_ = testing::source_path("deploy/robots/arm3r.pbtxt");
   config::RobotConfig robot_;
   std::map<std::string, std::string> env_;
-  std::vector<testing::Process> processes_;
+  std::unique_ptr<testing::ServiceChain> chain_;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<services::JointStateCache> states_;
   std::unique_ptr<CommandRecorder> recorder_;

@@ -15,6 +15,7 @@
 #include "armstack/log/mcap_writer.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/testing/process.hpp"
+#include "armstack/testing/service_chain.hpp"
 #include "armstack/testing/test_domain.hpp"
 
 namespace armstack {
@@ -44,29 +45,20 @@ class Recording : public ::testing::Test {
     dir_ = output_dir();
     robot_ = config::load_robot(config_path_);
     env_ = {{"ARMSTACK_DOMAIN", std::to_string(domain_.id())}};
-    std::vector<std::string> services{"armstack_motor_driver", "armstack_controller", "armstack_ik",
-                                      "armstack_planner"};
-    if (robot_.proto.has_gripper()) services.emplace_back("armstack_gripper");
-    for (const std::string& service : services) {
-      processes_.emplace_back(
-          std::vector<std::string>{testing::bin(service), "--robot", config_path_, "--domain",
-                                   std::to_string(domain_.id())},
-          env_, dir_ / (service + ".log"));
-    }
+    testing::ServiceChainOptions chain;
+    chain.robot_path = config_path_;
+    chain.domain = domain_.id();
+    chain.env = env_;
+    chain.logs = dir_;
+    chain.gripper = robot_.proto.has_gripper();
+    chain_ = std::make_unique<testing::ServiceChain>(chain);
     participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain_.id(), {}});
-    runtime::HealthMonitor health(*participant_, robot_.name());
-    const auto deadline = std::chrono::steady_clock::now() + 20s;
-    while (!health.ready("planner")) {
-      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "services not ready";
-      health.reader().wait_for_writers(1, 100ms);
-      std::this_thread::sleep_for(5ms);
-      health.update();
-    }
+    ASSERT_TRUE(chain_->wait_ready(20s)) << "services not ready\n" << chain_->logs();
   }
 
   void TearDown() override {
-    for (auto it = processes_.rbegin(); it != processes_.rend(); ++it) {
-      EXPECT_EQ(it->stop(), 0) << it->name() << ":\n" << it->output();
+    if (chain_) {
+      EXPECT_EQ(chain_->stop(), "") << chain_->logs();
     }
   }
 
@@ -118,7 +110,7 @@ class Recording : public ::testing::Test {
   config::RobotConfig robot_;
   fs::path dir_;
   std::map<std::string, std::string> env_;
-  std::vector<Process> processes_;
+  std::unique_ptr<testing::ServiceChain> chain_;
   std::unique_ptr<dds::Participant> participant_;
 };
 

@@ -119,10 +119,10 @@ TEST_P(Stalls, TrackingStaysWithinItsBoundAndEveryGoalSucceeds) {
     EXPECT_EQ(result["state"], "succeeded") << r.out;
   }
   // Stopping flushes the control log and prints the loops' statistics.
-  ASSERT_EQ(processes_[kController].stop(), 0) << processes_[kController].output();
-  ASSERT_EQ(processes_[kDriver].stop(), 0) << processes_[kDriver].output();
-  const auto [driver_stalls, driver_ms] = injected_stalls(processes_[kDriver].output());
-  const auto [controller_stalls, controller_ms] = injected_stalls(processes_[kController].output());
+  ASSERT_EQ(chain_->stop_process(kController), 0) << chain_->output(kController);
+  ASSERT_EQ(chain_->stop_process(kDriver), 0) << chain_->output(kDriver);
+  const auto [driver_stalls, driver_ms] = injected_stalls(chain_->output(kDriver));
+  const auto [controller_stalls, controller_ms] = injected_stalls(chain_->output(kController));
   if (c.stalled == Stalled::driver || c.stalled == Stalled::both) {
     EXPECT_GT(driver_stalls, 2) << "driver: too few stalls";
   }
@@ -172,10 +172,10 @@ TEST_F(StallPastTheWatchdog, ControllerAbortsHoldsAndRecovers) {
   const uint64_t id = json::parse(r.out)["goal_id"];
   ASSERT_EQ(wait_status(id, armstack_GOAL_EXECUTING, 5s), armstack_GOAL_EXECUTING) << logs();
   std::this_thread::sleep_for(800ms);  // mid-move
-  ASSERT_EQ(::kill(processes_[kController].pid(), SIGSTOP), 0);
+  chain_->signal(kController, SIGSTOP);
   EXPECT_TRUE(wait_braked(true, 5s)) << "the drivers did not brake";
   std::this_thread::sleep_for(200ms);  // well past the watchdogs
-  ASSERT_EQ(::kill(processes_[kController].pid(), SIGCONT), 0);
+  chain_->signal(kController, SIGCONT);
   std::string text;
   EXPECT_EQ(wait_status(id, armstack_GOAL_ABORTED, 5s, &text), armstack_GOAL_ABORTED) << logs();
   EXPECT_NE(text.find("the controller was frozen for"), std::string::npos) << text;

@@ -148,6 +148,15 @@ LoadedDeployment parse_deployment(const std::string& text, const std::filesystem
       for (uint32_t j : planned.joints) js.push_back(std::to_string(j));
       planned.arguments.insert(planned.arguments.end(), {"--joints", join(js, ",")});
     }
+    for (const auto& a : spec.arguments()) {
+      static const std::set<std::string> kPlanned = {"--robot",  "--domain", "--services",
+                                                     "--joints", "--qos",    "--dds-config"};
+      if (kPlanned.count(a.substr(0, a.find('=')))) {
+        add(where, "process '" + spec.name() + "': arguments: '" + a +
+                       "' is set from the deployment (robots, dds, services, joints): remove it");
+      }
+      planned.arguments.push_back(a);
+    }
     d.processes.push_back(std::move(planned));
   }
   for (const auto& [name, robot] : d.robots) {

@@ -347,6 +347,49 @@ void Supervisor::signal(const std::string& name, int signal) {
                     std::to_string(c.pid) + ")");
 }
 
+int Supervisor::end(Child& c, std::chrono::milliseconds grace, bool& killed) {
+  c.restart_at.reset();
+  if (c.frozen) ::kill(c.pid, SIGCONT);  // a stopped process cannot act on SIGTERM
+  ::kill(c.pid, SIGTERM);
+  int status = 0;
+  const auto deadline = Clock::now() + grace;
+  pid_t done = 0;
+  while ((done = ::waitpid(c.pid, &status, WNOHANG)) == 0 && Clock::now() < deadline) {
+    pump_output(std::chrono::milliseconds(5));
+  }
+  killed = done == 0;
+  if (killed) {
+    say("launch", c.spec.name + " did not stop within " +
+                      seconds_text(std::chrono::duration<double>(grace).count()) +
+                      " s: killing it");
+    ::kill(c.pid, SIGKILL);
+    ::waitpid(c.pid, &status, 0);
+  }
+  const int code = runtime::exit_code(status);
+  say("launch", "stopped " + c.spec.name + " (" + describe_exit(code) + ")");
+  c.pid = -1;
+  c.ready = false;
+  c.frozen = false;
+  c.last_exit = code;
+  return code;
+}
+
+int Supervisor::stop_process(const std::string& name, std::chrono::milliseconds grace) {
+  Child& c = find(name);
+  if (c.pid <= 0) throw std::runtime_error(name + " is not running");
+  bool killed = false;
+  const int code = end(c, grace, killed);
+  drain_output(c);
+  return code;
+}
+
+void Supervisor::drain_output(const Child& c) {
+  // Up to its end of file: a process's last lines (its summary) can be more
+  // than one read; bounded, for a grandchild that might hold the pipe.
+  const auto deadline = Clock::now() + std::chrono::seconds(1);
+  while (c.output >= 0 && Clock::now() < deadline) pump_output(std::chrono::milliseconds(5));
+}
+
 int Supervisor::stop(std::chrono::milliseconds grace) {
   if (!running_) return 0;
   int result = 0;
@@ -355,29 +398,10 @@ int Supervisor::stop(std::chrono::milliseconds grace) {
     c.restart_at.reset();
     if (c.gave_up) result = 1;
     if (c.pid <= 0) continue;
-    if (c.frozen) ::kill(c.pid, SIGCONT);  // a stopped process cannot act on SIGTERM
-    ::kill(c.pid, SIGTERM);
-    int status = 0;
-    const auto deadline = Clock::now() + grace;
-    pid_t done = 0;
-    while ((done = ::waitpid(c.pid, &status, WNOHANG)) == 0 && Clock::now() < deadline) {
-      pump_output(std::chrono::milliseconds(5));
-    }
-    if (done == 0) {
-      say("launch", c.spec.name + " did not stop within " +
-                        seconds_text(std::chrono::duration<double>(grace).count()) +
-                        " s: killing it");
-      ::kill(c.pid, SIGKILL);
-      ::waitpid(c.pid, &status, 0);
-      result = 1;
-    }
-    const int code = runtime::exit_code(status);
-    say("launch", "stopped " + c.spec.name + " (" + describe_exit(code) + ")");
-    if (code != 0) result = 1;
-    c.pid = -1;
-    c.last_exit = code;
+    bool killed = false;
+    if (end(c, grace, killed) != 0 || killed) result = 1;
   }
-  pump_output(std::chrono::milliseconds(0));
+  for (const auto& c : children_) drain_output(c);
   for (auto& c : children_) {
     if (c.output >= 0) ::close(c.output);
     c.output = -1;
@@ -398,8 +422,15 @@ BackgroundSupervisor::BackgroundSupervisor(const config::LoadedDeployment& deplo
         const std::lock_guard lock(mutex_);
         if (done_) return;
       }
-      supervisor_.poll(std::chrono::milliseconds(10));
-      const bool ready = supervisor_.all_ready();
+      bool ready = false;
+      {
+        // Polled without waiting, the lock released in between: with()
+        // waits for one round at most.
+        const std::lock_guard lock(supervisor_mutex_);
+        supervisor_.poll(std::chrono::milliseconds(0));
+        ready = supervisor_.all_ready();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
       const std::lock_guard lock(mutex_);
       if (ready != ready_) {
         ready_ = ready;
@@ -432,6 +463,7 @@ int BackgroundSupervisor::stop() {
     done_ = true;
   }
   if (thread_.joinable()) thread_.join();
+  const std::lock_guard lock(supervisor_mutex_);
   return supervisor_.stop();
 }
 

@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "armstack/config/deployment.hpp"
@@ -95,6 +96,12 @@ class Supervisor {
   // std::runtime_error when it is not running.
   void signal(const std::string& name, int signal);
 
+  // Stops the running process `name` as stop() does and does not restart
+  // it: its exit code (-signal when it was killed by one). Throws
+  // std::runtime_error when it is not running.
+  int stop_process(const std::string& name,
+                   std::chrono::milliseconds grace = std::chrono::milliseconds(5000));
+
   // Reverse order: SIGTERM, up to `grace` each, then SIGKILL. 0 when every
   // process stopped cleanly and none had been given up on, else 1.
   int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(5000));
@@ -103,7 +110,11 @@ class Supervisor {
   struct Child;
   void say(const std::string& who, const std::string& line) const;
   void start(Child& child);
+  // SIGTERM (after SIGCONT when frozen), then SIGKILL after `grace`: the
+  // exit code; `killed` when it took SIGKILL.
+  int end(Child& child, std::chrono::milliseconds grace, bool& killed);
   void pump_output(std::chrono::milliseconds timeout);
+  void drain_output(const Child& child);  // until its output ends (at most 1 s)
   void reap();
   void restart_due();
   void update_readiness();
@@ -135,8 +146,17 @@ class BackgroundSupervisor {
   // Ends the polling thread, then Supervisor::stop(); its result (again: 0).
   int stop();
 
+  // Runs fn(supervisor) between two polls, from any thread: signal(),
+  // process(), stop_process() for a caller busy with other work.
+  template <class Fn>
+  decltype(auto) with(Fn&& fn) {
+    const std::lock_guard lock(supervisor_mutex_);
+    return std::forward<Fn>(fn)(supervisor_);
+  }
+
  private:
   Supervisor supervisor_;
+  std::mutex supervisor_mutex_;  // held while polling, and by with()
   std::mutex mutex_;
   std::condition_variable changed_;
   bool ready_ = false;
