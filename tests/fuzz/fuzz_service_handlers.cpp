@@ -34,6 +34,7 @@
 #include "armstack/services/ik_service.hpp"
 #include "armstack/services/motor_driver.hpp"
 #include "armstack/services/planner.hpp"
+#include "fuzz_serdata.hpp"
 #include "fuzz_support.hpp"
 #include "service_topics.hpp"
 
@@ -62,17 +63,10 @@ class TypedRawTopic final : public RawTopic {
       : writer_(participant, topic, profile), reader_(participant, topic, profile) {
     T probe{};
     writer_.write(probe);
-    ddsi_serdata* taken[1] = {};
-    dds_sample_info_t info[1];
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (dds_takecdr(reader_.handle(), taken, 1, info, DDS_ANY_STATE) == 1) break;
-      std::this_thread::sleep_for(1ms);
-    }
-    if (taken[0] == nullptr)
-      armstack::fuzz::bug("fuzz_service_handlers", "no sertype for " + topic);
-    sertype_ = taken[0]->type;
-    ddsi_serdata_unref(taken[0]);
+    ddsi_serdata* taken =
+        armstack::fuzz::take_serdata(reader_.handle(), "fuzz_service_handlers", topic);
+    sertype_ = taken->type;
+    ddsi_serdata_unref(taken);
   }
   bool write(const uint8_t* data, size_t size) override {
     ddsrt_iovec_t iov{const_cast<uint8_t*>(data), static_cast<ddsrt_iov_len_t>(size)};

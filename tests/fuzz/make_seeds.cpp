@@ -3,7 +3,6 @@
 // with the compiled types on a private domain and taken back as CDR), among
 // them the hostile values the services must refuse (NaN, 1e308, lengths
 // that disagree). Writes OUT_DIR/fuzz_cdr/* and OUT_DIR/fuzz_service_handlers/*.
-#include <dds/ddsi/ddsi_serdata.h>
 
 #include <cmath>
 #include <cstdio>
@@ -19,6 +18,7 @@
 #include "armstack/dyntype/idl.hpp"
 #include "armstack/runtime/domain_claim.hpp"
 #include "armstack/runtime/topics.hpp"
+#include "fuzz_serdata.hpp"
 #include "fuzz_support.hpp"
 #include "service_topics.hpp"
 
@@ -47,16 +47,10 @@ std::vector<uint8_t> serialize(const dds::Participant& participant, const std::s
   dds::Writer<T> writer(participant, topic, dds::profile("command"));
   dds::Reader<T> reader(participant, topic, dds::profile("command"));
   writer.write(sample);
-  ddsi_serdata* taken[1] = {};
-  dds_sample_info_t info[1];
-  for (int i = 0; i < 5000 && dds_takecdr(reader.handle(), taken, 1, info, DDS_ANY_STATE) != 1;
-       ++i) {
-    std::this_thread::sleep_for(1ms);
-  }
-  if (taken[0] == nullptr) armstack::fuzz::bug("fuzz_make_seeds", "nothing taken on " + topic);
-  std::vector<uint8_t> bytes(ddsi_serdata_size(taken[0]));
-  ddsi_serdata_to_ser(taken[0], 0, bytes.size(), bytes.data());
-  ddsi_serdata_unref(taken[0]);
+  ddsi_serdata* taken = armstack::fuzz::take_serdata(reader.handle(), "fuzz_make_seeds", topic);
+  std::vector<uint8_t> bytes(ddsi_serdata_size(taken));
+  ddsi_serdata_to_ser(taken, 0, bytes.size(), bytes.data());
+  ddsi_serdata_unref(taken);
   return bytes;
 }
 
