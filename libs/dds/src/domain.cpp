@@ -13,6 +13,13 @@ std::string host_domain_config(const std::string& address, const std::vector<std
   // every participant index. MaxAutoParticipantIndex 100 keeps all ports
   // (7400 + 250*domain + 10 + 2*index + 1) inside the domain's own 250-port
   // block while leaving room for 100 processes per host.
+  //
+  // Receive buffers of 256 KiB, not Cyclone's 1 MiB: messages are carved
+  // from a buffer's fresh end, so every page of it is touched in turn, and
+  // once malloc keeps freed buffers (past its first mmapped ones) a process
+  // grew by the pages of about two 1 MiB buffers over its first quarter
+  // hour (bench_soak): 2 MiB of memory for what our samples never need. A
+  // sample larger than a buffer takes several (Sizing/ReceiveBufferSize).
   std::string peer_list;
   for (const auto& p : peers) peer_list += "<Peer address=\"" + p + "\"/>";
   char lease[32];
@@ -43,6 +50,7 @@ std::string host_domain_config(const std::string& address, const std::vector<std
     <LeaseDuration>)" +
          lease + R"(</LeaseDuration>
   </Discovery>
+  <Sizing><ReceiveBufferSize>256KiB</ReceiveBufferSize></Sizing>
   <Internal><GenerateKeyhash>true</GenerateKeyhash>)" +
          (realtime_threads ? "<MultipleReceiveThreads>false</MultipleReceiveThreads>" : "") +
          R"(</Internal>
