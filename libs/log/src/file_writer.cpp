@@ -57,7 +57,7 @@ void FileWriter::write_metadata(const Metadata& metadata) {
 
 void FileWriter::write_chunk(const ChunkRecord& chunk,
                              const std::map<std::uint16_t, IndexEntries>& index, bool sync) {
-  if (chunk_indexes_.size() >= std::numeric_limits<std::uint32_t>::max()) {
+  if (chunk_count_ >= std::numeric_limits<std::uint32_t>::max()) {
     throw LogError(ErrorKind::usage, sink_->name() + ": too many chunks (u32 count)");
   }
   ChunkIndex ci;
@@ -80,7 +80,12 @@ void FileWriter::write_chunk(const ChunkRecord& chunk,
   ci.uncompressed_size = chunk.uncompressed_size;
   emit(scratch_);
   if (sync) sink_->sync();
-  chunk_indexes_.push_back(std::move(ci));
+  // Kept as the summary's bytes, not as ChunkIndex values: a chunk's index
+  // is about a quarter of the size serialized (its per-channel map is a
+  // node per channel in memory), and a long recording keeps one per chunk
+  // until its file closes.
+  append_chunk_index(chunk_index_records_, ci);
+  ++chunk_count_;
 }
 
 void FileWriter::note_message(std::uint16_t channel_id, std::uint64_t log_time) {
@@ -123,15 +128,14 @@ void FileWriter::finish(bool sync) {
   st.schema_count = static_cast<std::uint16_t>(schemas_.size());  // ids 1..65535
   st.channel_count = static_cast<std::uint32_t>(channels_.size());
   st.metadata_count = static_cast<std::uint32_t>(metadata_indexes_.size());
-  st.chunk_count = static_cast<std::uint32_t>(chunk_indexes_.size());
+  st.chunk_count = chunk_count_;
   st.attachment_count = 0;
   group(Opcode::statistics, [&] { append_statistics(s, st); });
   group(Opcode::metadata_index, [&] {
     for (const auto& m : metadata_indexes_) append_metadata_index(s, m);
   });
-  group(Opcode::chunk_index, [&] {
-    for (const auto& c : chunk_indexes_) append_chunk_index(s, c);
-  });
+  group(Opcode::chunk_index,
+        [&] { s.insert(s.end(), chunk_index_records_.begin(), chunk_index_records_.end()); });
   const std::uint64_t summary_offset_start = summary_start + s.size();
   for (const auto& g : groups) append_summary_offset(s, g);
   append_footer(s, {summary_start, summary_offset_start, 0});

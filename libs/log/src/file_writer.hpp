@@ -48,7 +48,7 @@ class FileWriter {
   void abandon() noexcept;
 
   std::uint64_t offset() const { return offset_; }
-  std::uint64_t chunk_count() const { return chunk_indexes_.size(); }
+  std::uint64_t chunk_count() const { return chunk_count_; }
   const Statistics& statistics() const { return stats_; }
 
  private:
@@ -61,7 +61,8 @@ class FileWriter {
   std::map<std::uint16_t, Schema> schemas_;
   std::map<std::uint16_t, Channel> channels_;
   std::vector<MetadataIndex> metadata_indexes_;
-  std::vector<ChunkIndex> chunk_indexes_;
+  Bytes chunk_index_records_;  // the summary's ChunkIndex records, serialized
+  std::uint32_t chunk_count_ = 0;
   Statistics stats_;
 };
 
