@@ -36,6 +36,14 @@ std::optional<std::string> matched_writer_user_data(dds_entity_t reader,
   return out;
 }
 
+const std::string& MatchedWriterUserData::of(dds_instance_handle_t writer) {
+  if (const auto it = known_.find(writer); it != known_.end()) return it->second;
+  static const std::string kUnknown;
+  auto user_data = matched_writer_user_data(reader_, writer);
+  if (!user_data) return kUnknown;
+  return known_.emplace(writer, std::move(*user_data)).first->second;
+}
+
 uint32_t publication_matched(dds_entity_t writer) {
   dds_publication_matched_status_t status;
   check(dds_get_publication_matched_status(writer, &status), "get publication matched status");

@@ -114,7 +114,7 @@ void Controller::take_trajectories(Clock::time_point now) {
     const uint32_t dof = t.joint_count;
     // Only the planner and the ik plan motions: a trajectory from any other
     // writer (a stray tool, a hostile peer) is refused, never tracked.
-    const std::string& stage = stage_of(info.publication_handle);
+    const std::string& stage = source_stages_.of(info.publication_handle);
     if (stage != "planner" && stage != "ik") {
       foreign_trajectories_.warn(*log_, [&] {
         return fmt::format(
@@ -239,7 +239,7 @@ bool Controller::start_pending(Clock::time_point now) {
   // The instances that can still stop or replace it, as they answer now
   // (none when a test writes trajectories with no planner running).
   std::vector<std::string> sources = {"planner"};
-  if (stage_of(goal_->source) == "ik") sources.emplace_back("ik");
+  if (source_stages_.of(goal_->source) == "ik") sources.emplace_back("ik");
   goal_sources_ = stages_.answering(sources, stage_watch_.timeout());
   goal_->start_wall_ns =
       dds_time() - std::chrono::duration_cast<std::chrono::nanoseconds>(now - goal_->start).count();
@@ -389,17 +389,6 @@ void Controller::brake(int64_t tick_ns) {
     command.brake = true;
     commands_.write(command, tick_ns);
   }
-}
-
-const std::string& Controller::stage_of(dds_instance_handle_t writer) {
-  if (const auto it = source_stages_.find(writer); it != source_stages_.end()) return it->second;
-  // A matched writer's USER_DATA is known and does not change: asked once,
-  // so a flood from a foreign writer costs no DDS query per sample. One not
-  // matched (any more) cannot be asked: unknown, asked again next time.
-  static const std::string kUnknown;
-  auto stage = dds::matched_writer_user_data(trajectories_.handle(), writer);
-  if (!stage) return kUnknown;
-  return source_stages_.emplace(writer, std::move(*stage)).first->second;
 }
 
 void Controller::check_trajectory_source(Clock::time_point now) {

@@ -78,17 +78,6 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
                           : "arm load from the other joints' published states");
 }
 
-bool MotorDriver::is_controller(dds_instance_handle_t writer) {
-  if (const auto it = writer_is_controller_.find(writer); it != writer_is_controller_.end()) {
-    return it->second;
-  }
-  // A matched writer's USER_DATA does not change: asked once, so a flood
-  // costs no DDS query per sample. One not matched (any more) is asked again.
-  const auto user_data = dds::matched_writer_user_data(commands_.handle(), writer);
-  if (!user_data) return false;
-  return writer_is_controller_.emplace(writer, *user_data == "controller").first->second;
-}
-
 void MotorDriver::receive_commands() {
   const std::lock_guard lock(intake_mutex_);
   commands_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t& info) {
@@ -110,7 +99,7 @@ void MotorDriver::receive_commands() {
       });
       return;
     }
-    if (!is_controller(info.publication_handle)) {
+    if (command_writers_.of(info.publication_handle) != "controller") {
       not_a_controller_.warn(*log_, [&] {
         return fmt::format(
             "joint {}: commands from a writer that is not a controller refused (its USER_DATA "

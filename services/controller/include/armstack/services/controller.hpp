@@ -91,10 +91,9 @@ class Controller final : public runtime::Service {
   runtime::HealthMonitor stages_;
   runtime::StageWatch stage_watch_;
   std::vector<runtime::HealthMonitor::Instance> goal_sources_;  // planner (and ik) of goal_
-  // The stage ("planner", "ik") of each trajectory writer seen, from its USER_DATA.
-  std::map<dds_instance_handle_t, std::string> source_stages_;
+  // The stage ("planner", "ik") of each trajectory writer, from its USER_DATA.
+  dds::MatchedWriterUserData source_stages_{trajectories_.handle()};
   runtime::ThrottledLog foreign_trajectories_;
-  const std::string& stage_of(dds_instance_handle_t writer);
   uint64_t newest_plan_ = 0;                 // plans with a lower plan_seq arrived late: dropped
   trajectory::JointSample reference_;        // at the command's instant
   trajectory::JointSample state_reference_;  // at a joint state's instant

@@ -44,7 +44,6 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <unordered_map>
 #include <vector>
 
 #include "armstack/dds/topic.hpp"
@@ -95,8 +94,6 @@ class MotorDriver final : public runtime::Service {
   void receive_commands();
   // At a tick: the commands received since the last one.
   void apply_commands();
-  // Whether `writer` says it is a controller (asked of DDS once per writer).
-  bool is_controller(dds_instance_handle_t writer);
   // Integrates from sim_time_ to `now` (see the top of this file); `now` and
   // `now_ns` are the same instant on the steady and wall clocks.
   void advance_to(Clock::time_point now, int64_t now_ns);
@@ -114,8 +111,8 @@ class MotorDriver final : public runtime::Service {
   dds::Writer<armstack_JointState> states_;
   std::vector<Joint> joints_;
   std::mutex intake_mutex_;
-  std::vector<JointIntake> intake_;  // one per entry of joints_
-  std::unordered_map<dds_instance_handle_t, bool> writer_is_controller_;
+  std::vector<JointIntake> intake_;                                 // one per entry of joints_
+  dds::MatchedWriterUserData command_writers_{commands_.handle()};  // under intake_mutex_
   std::vector<int> slot_of_joint_;  // robot joint index -> entry in joints_, -1 when not ours
   runtime::RealtimeMode realtime_;
   Clock::duration command_timeout_;
