@@ -60,9 +60,12 @@ add_dependencies(test_integration_control armstack armstack_planner armstack_ik
 # that deployment's nine processes with 1 kHz loops use about 130 % of this
 # VM's two cores when idle, and with both cores busy the faulted goal never
 # got going (bench_faults measures them; README "Faults and safety").
+# One scenario at a time: its bounds are twice the watchdog or stage
+# timeout, and two deployments at once with both cores busy made a frozen
+# controller's final status take 3.7 s against its 2.5 s bound.
 armstack_add_gtest(NAME test_integration_faults SOURCES test_faults.cpp
   DEPS armstack::test_support armstack::fault_matrix
-  LABELS integration_faults TIMEOUT 120)
+  LABELS integration_faults TIMEOUT 120 RUN_SERIAL)
 add_dependencies(test_integration_faults armstack armstack_planner armstack_ik armstack_controller
   armstack_motor_driver armstack_gripper armstack_allinone armstack_logger)
 
