@@ -42,12 +42,12 @@
 //   tests).
 #include <chrono>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <vector>
 
 #include "armstack/dds/topic.hpp"
 #include "armstack/plant/arm_plant.hpp"
+#include "armstack/runtime/pi_mutex.hpp"
 #include "armstack/runtime/service.hpp"
 #include "armstack/runtime/stamp_age.hpp"
 #include "armstack/runtime/throttled_log.hpp"
@@ -110,8 +110,8 @@ class MotorDriver final : public runtime::Service {
   dds::Reader<armstack_MotorCommand> commands_;
   dds::Writer<armstack_JointState> states_;
   std::vector<Joint> joints_;
-  std::mutex intake_mutex_;
-  std::vector<JointIntake> intake_;                                 // one per entry of joints_
+  runtime::PiMutex intake_mutex_;    // the 1 kHz loop and the command listener
+  std::vector<JointIntake> intake_;  // one per entry of joints_
   dds::MatchedWriterUserData command_writers_{commands_.handle()};  // under intake_mutex_
   std::vector<int> slot_of_joint_;  // robot joint index -> entry in joints_, -1 when not ours
   runtime::RealtimeMode realtime_;
