@@ -67,6 +67,7 @@
 #include "armstack/dds/entity.hpp"
 #include "armstack/dds/qos.hpp"
 #include "armstack/dds/topic.hpp"
+#include "armstack/launch/security.hpp"
 #include "armstack/launch/supervisor.hpp"
 #include "armstack/runtime/child_process.hpp"
 #include "armstack/runtime/health.hpp"
@@ -102,6 +103,9 @@ struct Options {
   int round_trips = 10000;
   double time_limit_s = 0;  // 0: derived from the work
   std::optional<uint32_t> echo_domain;
+  // Also per_service_secure (DDS-Security), on a domain of its own beside
+  // the plain per_service, with this process as its operator.
+  bool secure = false;
 };
 
 void usage(std::ostream& out) {
@@ -116,6 +120,8 @@ void usage(std::ostream& out) {
          "  --round-trips N   floor ping-pong round trips after warm-up (default 10000)\n"
          "  --time-limit S    hard limit for the whole run (default 300 + 2 s x goals x "
          "deployments)\n"
+         "  --secure          also per_service_secure (DDS-Security) beside per_service; "
+         "reports secure_ratio = secure e2e p50 / plain e2e p50\n"
          "  --json            print one JSON object instead of a table\n";
 }
 
@@ -165,6 +171,8 @@ std::optional<Options> parse(int argc, char** argv, int& code) {
         o.round_trips = static_cast<int>(integer(a, value(i), 100, 10000000));
       } else if (a == "--time-limit") {
         o.time_limit_s = static_cast<double>(integer(a, value(i), 10, 86400));
+      } else if (a == "--secure") {
+        o.secure = true;
       } else if (a == "--echo") {
         o.echo_domain = static_cast<uint32_t>(integer(a, value(i), 0, 230));
       } else if (a == "--help" || a == "-h") {
@@ -290,7 +298,7 @@ int run_echo(uint32_t domain) {
   runtime::StopSource stop;
   runtime::SignalStopper signals(stop);
   const pid_t parent = ::getppid();
-  dds::Participant participant(dds::DomainOptions{domain, {}});
+  dds::Participant participant{dds::DomainOptions(domain)};
   dds::Reader<armstack_CancelRequest> ping(participant, kPingTopic, dds::profile("request"));
   dds::Writer<armstack_CancelRequest> pong(participant, kPongTopic, dds::profile("request"));
   Echo echo{&ping, pong.handle()};
@@ -538,7 +546,7 @@ Json summary(const std::vector<double>& v) {
 
 Json run_deployment(const dds::Participant& participant, const Paths& paths,
                     const std::string& name, int goal_count, uint64_t& next_id, const Floor& floor,
-                    const Abort& abort, bool quiet) {
+                    const Abort& abort, bool quiet, const fs::path& security_dir = {}) {
   const fs::path deployment = paths.source / "deploy" / (name + ".pbtxt");
   if (!fs::exists(deployment)) throw std::runtime_error("no deployment " + deployment.string());
   const fs::path cli = paths.bin / "armstack";
@@ -562,6 +570,7 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
   dds::QosProfile control = dds::profile("control");
   control.name = "control_observer";
   control.history_depth = 64;  // keep every joint's first command of a goal
+  control.partitions = {"*"};  // every joint's partition
   dds::Reader<armstack_MotorCommand> commands(participant,
                                               topics::name(robot, topics::kMotorCommand), control);
   runtime::HealthMonitor health(participant, robot);
@@ -585,6 +594,8 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
   launch::SupervisorOptions supervised;
   supervised.domain = participant.domain_id();
   supervised.bin_dir = paths.bin;
+  supervised.security_dir = security_dir;
+  supervised.security_identity = participant.identity();  // one identity per process and domain
   supervised.on_line = [&](const std::string& who, const std::string& line) {
     const std::lock_guard lock(log_mutex);
     log_out << "[" << who << "] " << line << std::endl;
@@ -825,10 +836,23 @@ void print_table(const Json& out) {
     std::printf("all_in_one e2e p50: %s us (goal: < 50 us)\n",
                 cell(out["deployments"]["all_in_one"]["e2e_p50_us"]).c_str());
   }
+  if (out.contains("secure_ratio")) {
+    std::printf(
+        "secure_ratio (per_service_secure e2e p50 / per_service e2e p50): %s (goal: <= 1.3)\n",
+        cell(out["secure_ratio"], 2).c_str());
+  }
 }
 
-int run(const Options& o) {
+int run(Options o) {
   const Paths paths = find_paths();
+  if (o.secure) {
+    if (std::find(o.deployments.begin(), o.deployments.end(), "per_service") ==
+        o.deployments.end()) {
+      o.deployments.insert(o.deployments.begin(), "per_service");
+    }
+    const auto plain = std::find(o.deployments.begin(), o.deployments.end(), "per_service");
+    o.deployments.insert(plain + 1, "per_service_secure");
+  }
   for (const auto& name : o.deployments) {
     if (name.empty() || name.find_first_of("/.") != std::string::npos ||
         !fs::exists(paths.source / "deploy" / (name + ".pbtxt"))) {
@@ -859,7 +883,13 @@ int run(const Options& o) {
     domain = *claim.id();
   }
 
-  dds::Participant participant(dds::DomainOptions{domain, {}});
+  dds::Participant participant{dds::DomainOptions(domain)};
+  // A secure deployment runs on a domain of its own: Cyclone takes one
+  // DDS-Security identity per process and domain, and this process is
+  // plain on `domain` (the floor's echo, the plain deployments).
+  runtime::DomainClaim secure_claim;
+  std::unique_ptr<dds::Participant> secure_participant;
+  fs::path keystore;
   if (!o.json) std::cerr << "bench_latency: domain " << domain << "\n";
   // The machine is shared: the floor is measured again right before each deployment, and
   // each deployment's ratios use the floor measured next to it.
@@ -893,8 +923,28 @@ int run(const Options& o) {
     floor_measurements.push_back(floor_json(floor));
     floor_measurements.back()["before"] = name;
     if (!main_floor || name == "per_service") main_floor = floor;
-    deployments[name] =
-        run_deployment(participant, paths, name, o.goals, next_id, floor, abort, false);
+    const config::LoadedDeployment loaded =
+        config::load_deployment(paths.source / "deploy" / (name + ".pbtxt"));
+    if (loaded.proto.has_security()) {
+      if (!secure_participant) {
+        secure_claim = runtime::DomainClaim::first_free(200, 229);
+        keystore = paths.logs / ("keystore-" + std::to_string(*secure_claim.id()));
+        const auto report = launch::init_security(keystore, loaded, *secure_claim.id(), {});
+        if (!report.problems.empty()) throw std::runtime_error(report.problems.front());
+        dds::DomainOptions secure(*secure_claim.id());
+        secure.security = security::Keystore(keystore).files(launch::kOperator);
+        secure_participant = std::make_unique<dds::Participant>(secure);
+        if (!o.json) {
+          std::cerr << "bench_latency: secure deployments on domain " << *secure_claim.id()
+                    << ", keystore " << keystore.string() << "\n";
+        }
+      }
+      deployments[name] = run_deployment(*secure_participant, paths, name, o.goals, next_id, floor,
+                                         abort, false, keystore);
+    } else {
+      deployments[name] =
+          run_deployment(participant, paths, name, o.goals, next_id, floor, abort, false);
+    }
     deployments[name]["floor_one_way_us"] = number(floor.one_way_us, 1000);
   }
 
@@ -924,6 +974,15 @@ int run(const Options& o) {
     out["ratio_to_floor"] = nullptr;
   }
   out["ratio_definition"] = "per_service e2e p50 / (hops x floor_one_way_us), hops = 3";
+  if (deployments.contains("per_service_secure") && deployments.contains("per_service") &&
+      deployments["per_service_secure"]["e2e_p50_us"].is_number() &&
+      deployments["per_service"]["e2e_p50_us"].is_number()) {
+    const double plain = deployments["per_service"]["e2e_p50_us"].get<double>();
+    const double secure = deployments["per_service_secure"]["e2e_p50_us"].get<double>();
+    out["secure_ratio"] = number(secure / plain);
+    out["secure_ratio_definition"] =
+        "per_service_secure e2e p50 / per_service e2e p50, same run (goal: <= 1.3)";
+  }
   if (o.json) {
     std::cout << out.dump() << std::endl;
   } else {

@@ -78,3 +78,14 @@ armstack_add_gtest(NAME test_integration_hostile SOURCES test_hostile.cpp
   LABELS integration_hostile TIMEOUT 120 RUN_SERIAL)
 add_dependencies(test_integration_hostile armstack_planner armstack_ik armstack_controller
   armstack_motor_driver armstack_gripper)
+
+# DDS-Security: the secure deployment against intruders of their own
+# processes (goal_intruder), with real certificates and a loopback capture.
+add_executable(goal_intruder goal_intruder.cpp)
+target_link_libraries(goal_intruder PRIVATE armstack::runtime nlohmann_json::nlohmann_json)
+armstack_warnings(goal_intruder)
+armstack_add_gtest(NAME test_integration_security SOURCES test_security.cpp
+  DEPS armstack::test_support armstack::log armstack::security nlohmann_json::nlohmann_json
+  LABELS integration TIMEOUT 240)
+add_dependencies(test_integration_security armstack goal_intruder armstack_planner armstack_ik
+  armstack_controller armstack_motor_driver armstack_gripper)

@@ -113,8 +113,16 @@ TEST_F(ControlChain, DriverRefusesASecondCommandSourceAndKeepsServing) {
   // at 10 kHz for half a second, while the real one holds the arm.
   dds::Writer<armstack_MotorCommand> rogue(
       *participant_, runtime::topics::name(robot_.name(), runtime::topics::kMotorCommand),
-      dds::with_user_data(dds::profile("control"), "controller"));
+      dds::in_partitions(dds::with_user_data(dds::profile("control"), "controller"),
+                         {runtime::topics::joint_partition(0)}));
+  // And a controller of joint 1 (its partition) commanding joint 0: what
+  // DDS-Security would let a per-joint controller do within its own grant.
+  dds::Writer<armstack_MotorCommand> outsider(
+      *participant_, runtime::topics::name(robot_.name(), runtime::topics::kMotorCommand),
+      dds::in_partitions(dds::with_user_data(dds::profile("control"), "controller"),
+                         {runtime::topics::joint_partition(1)}));
   ASSERT_TRUE(rogue.wait_for_readers(1, 5s));
+  ASSERT_TRUE(outsider.wait_for_readers(1, 5s));
   const auto until = std::chrono::steady_clock::now() + 500ms;
   int sent = 0;
   while (std::chrono::steady_clock::now() < until) {
@@ -122,7 +130,7 @@ TEST_F(ControlChain, DriverRefusesASecondCommandSourceAndKeepsServing) {
     c.joint = 0;
     c.torque_nm = 50.0;
     c.brake = sent % 2 == 1;
-    rogue.write(c);
+    (sent % 4 == 3 ? outsider : rogue).write(c);
     if (++sent % 10 == 0) std::this_thread::sleep_for(1ms);
   }
   const double after = joint0();
@@ -137,6 +145,9 @@ TEST_F(ControlChain, DriverRefusesASecondCommandSourceAndKeepsServing) {
   EXPECT_NE(driver_log.find("commands from a second writer refused"), std::string::npos)
       << driver_log;
   EXPECT_NE(driver_log.find("from a second controller"), std::string::npos) << driver_log;
+  EXPECT_NE(driver_log.find("joint 0: commands from a writer outside partition joint0 refused"),
+            std::string::npos)
+      << driver_log;
   // At most about one line a second for the flood, not one per command.
   size_t lines = 0;
   for (size_t at = driver_log.find("second writer refused"); at != std::string::npos;

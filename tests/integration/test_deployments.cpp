@@ -316,8 +316,12 @@ class TwoHosts : public ::testing::Test {
 
   // Emits both hosts' configurations into `out` and launches both hosts
   // on `domain`, each in its namespace; returns when all are ready.
-  void launch_hosts(const testing::TestDomain& domain, const std::string& out) {
-    const std::string deployment = testing::source_path("deploy/two_hosts.pbtxt");
+  // `security`: the keystore of the secure deployment (both hosts read it:
+  // the namespaces share this machine's files).
+  void launch_hosts(const testing::TestDomain& domain, const std::string& out,
+                    const std::string& file = "deploy/two_hosts.pbtxt",
+                    const std::string& security = "") {
+    const std::string deployment = testing::source_path(file);
     for (const char* host : {"arm", "cell"}) {
       const auto r = testing::run_command(
           {testing::bin("armstack"), "deploy", "emit", deployment, "--host", host, "-o", out}, {},
@@ -329,6 +333,7 @@ class TwoHosts : public ::testing::Test {
       std::vector<std::string> argv = in(ns);
       argv.insert(argv.end(), {testing::bin("armstack"), "launch", deployment, "--host", host,
                                "--domain", std::to_string(domain.id())});
+      if (!security.empty()) argv.insert(argv.end(), {"--security", security});
       launchers_.emplace_back(argv, std::map<std::string, std::string>{},
                               logs_dir() + "/launch-" + host + ".log");
     }
@@ -362,6 +367,33 @@ TEST_F(TwoHosts, GoalSucceedsWithServicesSplitAcrossTwoHosts) {
                            {"--dds-config", out + "/cyclonedds-cell.xml"});
   EXPECT_EQ(result["state"], "succeeded");
   EXPECT_LT(result.value("error_mm", 1e9), 1.0);
+  for (auto& l : launchers_) stop_launcher(l);
+  launchers_.clear();
+}
+
+// two_hosts_secure: each process its own DDS-Security identity across the
+// veth link; the operator at the cell moves the arm, a plain client there
+// finds no planner.
+TEST_F(TwoHosts, SecureGoalSucceedsAcrossTwoHostsAndAPlainClientSeesNothing) {
+  testing::TestDomain domain;
+  const std::string out = logs_dir() + "/emit";
+  const std::string keystore = logs_dir() + "/keystore";
+  std::filesystem::remove_all(keystore);
+  const auto init =
+      testing::run_command({testing::bin("armstack"), "security", "init", keystore, "--deployment",
+                            testing::source_path("deploy/two_hosts_secure.pbtxt"), "--domain",
+                            std::to_string(domain.id())},
+                           {}, 60s);
+  ASSERT_EQ(init.exit_code, 0) << init.out << init.err;
+  launch_hosts(domain, out, "deploy/two_hosts_secure.pbtxt", keystore);
+  const json result = goal(domain.id(), "arm3r", {"0.3", "0.2", "0.6"}, in(cell_),
+                           {"--dds-config", out + "/cyclonedds-cell.xml", "--security", keystore});
+  EXPECT_EQ(result["state"], "succeeded");
+  EXPECT_LT(result.value("error_mm", 1e9), 1.0);
+  std::vector<std::string> plain = cell_client(
+      domain, out, {"goal", "--xyz", "0.3", "0.2", "0.6", "--wait", "--ready-timeout", "3"});
+  const auto r = testing::run_command(plain, {}, 60s);
+  EXPECT_EQ(r.exit_code, 4) << r.out << r.err;  // no planner seen
   for (auto& l : launchers_) stop_launcher(l);
   launchers_.clear();
 }

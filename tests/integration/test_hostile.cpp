@@ -384,11 +384,14 @@ TEST_F(Hostile, AFloodOfCommandsFromASecondSourceIsRefused) {
                                           dds::profile("state"));
   // Two rogues: a writer that says nothing of itself, and one that claims
   // to be a controller (a second controller); each sends half the flood.
-  dds::Writer<armstack_MotorCommand> anonymous(*participant_, topic(topics::kMotorCommand),
-                                               dds::profile("control"));
+  // Both in joint 0's partition, where the driver takes its commands.
+  dds::Writer<armstack_MotorCommand> anonymous(
+      *participant_, topic(topics::kMotorCommand),
+      dds::in_partitions(dds::profile("control"), {topics::joint_partition(0)}));
   dds::Writer<armstack_MotorCommand> second_controller(
       *participant_, topic(topics::kMotorCommand),
-      dds::with_user_data(dds::profile("control"), "controller"));
+      dds::in_partitions(dds::with_user_data(dds::profile("control"), "controller"),
+                         {topics::joint_partition(0)}));
   ASSERT_TRUE(anonymous.wait_for_readers(1, 10s));
   ASSERT_TRUE(second_controller.wait_for_readers(1, 10s));
   // The driver's own loop, from its health reports: ticks and overruns in

@@ -37,7 +37,8 @@ class CommandRecorder {
                                 {},
                                 {},
                                 false,
-                                {}}),
+                                {},
+                                {"*"}}),  // every joint's partition
         thread_([this] {
           while (!stop_) {
             reader_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {

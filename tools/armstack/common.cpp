@@ -6,6 +6,24 @@
 
 namespace armstack::cli {
 
+void add_security_options(CLI::App& command, SecurityOptions& options) {
+  if (const char* env = std::getenv("ARMSTACK_SECURITY")) options.dir = env;
+  if (const char* env = std::getenv("ARMSTACK_IDENTITY")) options.identity = env;
+  command.add_option("--security", options.dir,
+                     "DDS-Security keystore (armstack security init) to authenticate with "
+                     "(default: $ARMSTACK_SECURITY; none: plain DDS)");
+  command.add_option("--identity", options.identity,
+                     "with --security: the identity to act as (default: $ARMSTACK_IDENTITY, "
+                     "else operator; record: recorder; replay: replayer)");
+}
+
+std::optional<security::IdentityFiles> identity_files(const SecurityOptions& options,
+                                                      const std::string& default_identity) {
+  if (options.dir.empty()) return std::nullopt;
+  return security::Keystore(options.dir)
+      .files(options.identity.empty() ? default_identity : options.identity);
+}
+
 void add_bus_options(CLI::App& command, BusOptions& options) {
   if (const char* env = std::getenv("ARMSTACK_DOMAIN")) {
     options.domain = static_cast<uint32_t>(std::strtoul(env, nullptr, 10));
@@ -17,6 +35,7 @@ void add_bus_options(CLI::App& command, BusOptions& options) {
       .add_option("--dds-config", options.dds_config,
                   "Cyclone DDS XML config (default: built-in loopback config)")
       ->check(CLI::ExistingFile);
+  add_security_options(command, options.security);
 }
 
 std::optional<config::RobotConfig> find_robot_config(const std::string& robot) {
@@ -41,7 +60,9 @@ std::unique_ptr<dds::Participant> make_participant(const BusOptions& options) {
     text << in.rdbuf();
     xml = text.str();
   }
-  return std::make_unique<dds::Participant>(dds::DomainOptions{options.domain, xml});
+  dds::DomainOptions domain(options.domain, xml);
+  domain.security = identity_files(options.security, "operator");
+  return std::make_unique<dds::Participant>(domain);
 }
 
 }  // namespace armstack::cli

@@ -10,10 +10,23 @@
 
 namespace armstack::cli {
 
+// DDS-Security for a command: the keystore and the identity to act as.
+struct SecurityOptions {
+  std::string dir;       // "" = plain DDS
+  std::string identity;  // default: the command's own (operator, recorder, replayer)
+};
+// --security DIR ($ARMSTACK_SECURITY) and --identity NAME ($ARMSTACK_IDENTITY).
+void add_security_options(CLI::App& command, SecurityOptions& options);
+// The identity files, or nullopt without --security; `default_identity`
+// when none was given.
+std::optional<security::IdentityFiles> identity_files(const SecurityOptions& options,
+                                                      const std::string& default_identity);
+
 struct BusOptions {
   std::string robot;  // name or config path
   uint32_t domain = 0;
   std::string dds_config;  // XML file; empty = built-in loopback config
+  SecurityOptions security;
 };
 
 void add_bus_options(CLI::App& command, BusOptions& options);

@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
       armstack::cli::add_replay_command);
   add("topic", "live topics: list, echo, hz", armstack::cli::add_topic_command);
   add("accuracy", "ISO 9283 positioning test (AP, RP)", armstack::cli::add_accuracy_command);
+  add("security", "DDS-Security keystores: init, check, config",
+      armstack::cli::add_security_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -46,6 +46,7 @@ Run add_record_command(CLI::App& app) {
     double split_duration = 0;
     bool quiet = false;
     bool force = false;
+    SecurityOptions security;
   };
   auto o = std::make_shared<Options>();
   if (const char* env = std::getenv("ARMSTACK_DOMAIN")) {
@@ -71,6 +72,7 @@ Run add_record_command(CLI::App& app) {
   app.add_flag("-q,--quiet", o->quiet, "print only the summary at exit");
   app.add_flag("--force", o->force,
                "replace the output file if it exists (a split never replaces: it numbers on)");
+  add_security_options(app, o->security);
   return [o]() -> int {
     runtime::StopSource stop;
     // Before the participant: Cyclone's threads inherit the blocked signals.
@@ -107,7 +109,8 @@ Run add_record_command(CLI::App& app) {
         std::cerr << "record: " << topic << " (" << type << ")\n";
       };
     }
-    BusOptions bus{o->robot, o->domain, o->dds_config};
+    BusOptions bus{o->robot, o->domain, o->dds_config, o->security};
+    if (bus.security.identity.empty()) bus.security.identity = "recorder";
     auto participant = make_participant(bus);
     std::unique_ptr<recording::Recorder> recorder;
     try {
@@ -117,7 +120,11 @@ Run add_record_command(CLI::App& app) {
       return kFailure;
     }
     std::unique_ptr<runtime::HealthPublisher> health;
-    if (!robot_name.empty()) {
+    if (!robot_name.empty() && participant->identity() == "recorder") {
+      // The recorder identity reads everything and writes nothing.
+      if (!o->quiet)
+        std::cerr << "record: no health published (identity recorder writes nothing)\n";
+    } else if (!robot_name.empty()) {
       health = std::make_unique<runtime::HealthPublisher>(*participant, robot_name);
     }
     if (!o->quiet) std::cerr << "record: writing " << recorder->files().back() << "\n";

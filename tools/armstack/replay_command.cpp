@@ -15,6 +15,7 @@
 
 #include "armstack/replay/replayer.hpp"
 #include "commands.hpp"
+#include "common.hpp"
 
 namespace armstack::cli {
 namespace {
@@ -96,12 +97,15 @@ Run add_replay_command(CLI::App& app) {
   app.add_option("--wait", *wait_s, "wait up to S seconds for readers before starting")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--paused", options->start_paused, "start paused (step with 's' on a terminal)");
+  auto security = std::make_shared<SecurityOptions>();
+  add_security_options(app, *security);
   auto spin_us = std::make_shared<double>(0.0);
   app.add_option("--spin-us", *spin_us,
                  "busy-wait the last N us before each message instead of sleeping (CPU for "
                  "timing on a host with late wake-ups; default 0)")
       ->check(CLI::Range(0.0, 10000.0));
-  return [options, remaps, dds_config, wait_s, spin_us]() -> int {
+  return [options, remaps, dds_config, wait_s, spin_us, security]() -> int {
+    options->security = identity_files(*security, "replayer");
     options->spin = std::chrono::nanoseconds(static_cast<int64_t>(*spin_us * 1e3));
     for (const std::string& r : *remaps) options->remaps.push_back(replay::parse_remap(r));
     if (!dds_config->empty()) {

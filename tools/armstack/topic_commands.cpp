@@ -17,6 +17,7 @@
 #include "armstack/dyntype/cdr.hpp"
 #include "armstack/dyntype/typeobject.hpp"
 #include "commands.hpp"
+#include "common.hpp"
 
 namespace armstack::cli {
 namespace {
@@ -27,7 +28,14 @@ struct LiveOptions {
   uint32_t domain = 0;
   double wait_s = 1.0;
   bool json = false;
+  SecurityOptions security;
 };
+
+dds::DomainOptions domain_options(const LiveOptions& o) {
+  dds::DomainOptions d(o.domain);
+  d.security = identity_files(o.security, "operator");
+  return d;
+}
 
 void add_live_options(CLI::App& app, LiveOptions& o, const char* wait_help) {
   if (const char* env = std::getenv("ARMSTACK_DOMAIN")) {
@@ -37,6 +45,7 @@ void add_live_options(CLI::App& app, LiveOptions& o, const char* wait_help) {
       ->check(CLI::Range(0u, 232u));
   app.add_option("--wait", o.wait_s, wait_help)->check(CLI::NonNegativeNumber);
   app.add_flag("--json", o.json, "JSON output");
+  add_security_options(app, o.security);
 }
 
 // Takes every sample of a builtin endpoint reader and calls fn(endpoint, info).
@@ -93,7 +102,8 @@ std::optional<GenericReader> discover(const dds::Participant& participant, const
       const dds_entity_t t =
           dds_create_topic(participant.handle(), desc, name.c_str(), nullptr, nullptr);
       dds_delete_topic_descriptor(desc);
-      g.topic = dds::Entity(dds::check(t, "create topic " + name));
+      g.topic =
+          dds::Entity(dds::check_endpoint(t, participant.handle(), dds::EndpointRole::topic, name));
       dds_reliability_kind_t rel = DDS_RELIABILITY_BEST_EFFORT;
       dds_duration_t blocking = 0;
       dds_durability_kind_t dur = DDS_DURABILITY_VOLATILE;
@@ -103,9 +113,12 @@ std::optional<GenericReader> discover(const dds::Participant& participant, const
         dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       }
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 256);
+      const char* every_partition[] = {"*"};  // motor commands travel per joint
+      dds_qset_partition(q, 1, every_partition);
       const dds_entity_t r = dds_create_reader(participant.handle(), g.topic.handle(), q, nullptr);
+      g.reader = dds::Entity(
+          dds::check_endpoint(r, participant.handle(), dds::EndpointRole::reader, name, q));
       dds_delete_qos(q);
-      g.reader = dds::Entity(dds::check(r, "create reader for " + name));
       out = std::move(g);
     });
     if (!out) std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -142,7 +155,7 @@ void take_raw(dds_entity_t waitset, dds_entity_t reader, std::chrono::nanosecond
 }
 
 int run_list(const LiveOptions& o) {
-  const dds::Participant participant(dds::DomainOptions{o.domain, {}});
+  const dds::Participant participant(domain_options(o));
   dds::Entity pubs(dds::check(
       dds_create_reader(participant.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
       "create DCPSPublication reader"));
@@ -205,7 +218,7 @@ int run_list(const LiveOptions& o) {
 }
 
 int run_echo(const LiveOptions& o, const std::string& name, uint64_t count) {
-  const dds::Participant participant(dds::DomainOptions{o.domain, {}});
+  const dds::Participant participant(domain_options(o));
   auto g = discover(participant, name, o.wait_s);
   if (!g) return kTimeout;
   dds::Entity ws(dds_create_waitset(participant.handle()));
@@ -234,7 +247,7 @@ int run_echo(const LiveOptions& o, const std::string& name, uint64_t count) {
 }
 
 int run_hz(const LiveOptions& o, const std::string& name, double window_s, double duration_s) {
-  const dds::Participant participant(dds::DomainOptions{o.domain, {}});
+  const dds::Participant participant(domain_options(o));
   auto g = discover(participant, name, o.wait_s);
   if (!g) return kTimeout;
   dds::Entity ws(dds_create_waitset(participant.handle()));

@@ -149,11 +149,13 @@ LoadedDeployment parse_deployment(const std::string& text, const std::filesystem
       planned.arguments.insert(planned.arguments.end(), {"--joints", join(js, ",")});
     }
     for (const auto& a : spec.arguments()) {
-      static const std::set<std::string> kPlanned = {"--robot",  "--domain", "--services",
-                                                     "--joints", "--qos",    "--dds-config"};
+      static const std::set<std::string> kPlanned = {"--robot",    "--domain",  "--services",
+                                                     "--joints",   "--qos",     "--dds-config",
+                                                     "--security", "--identity"};
       if (kPlanned.count(a.substr(0, a.find('=')))) {
         add(where, "process '" + spec.name() + "': arguments: '" + a +
-                       "' is set from the deployment (robots, dds, services, joints): remove it");
+                       "' is set from the deployment (robots, dds, services, joints, security): "
+                       "remove it");
       }
       planned.arguments.push_back(a);
     }

@@ -12,14 +12,30 @@ using std::chrono::milliseconds;
 namespace {
 std::vector<QosProfile>& mutable_profiles() {
   static std::vector<QosProfile> all = {
-      {"command", Reliability::reliable, Durability::volatile_, 16, {}, {}, false, {}},
+      {"command", Reliability::reliable, Durability::volatile_, 16, {}, {}, false, {}, {}},
       // A lost source is told from the health topic (DDS liveliness comes
       // back only with the writer's next sample: useless for a writer that
       // is quiet after a pause).
-      {"trajectory", Reliability::reliable, Durability::volatile_, 4, {}, {}, false, {}},
-      {"control", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}, false, {}},
-      {"state", Reliability::reliable, Durability::volatile_, 1, milliseconds(20), {}, false, {}},
-      {"status", Reliability::reliable, Durability::transient_local, 64, {}, {}, false, {}},
+      {"trajectory", Reliability::reliable, Durability::volatile_, 4, {}, {}, false, {}, {}},
+      {"control",
+       Reliability::reliable,
+       Durability::volatile_,
+       1,
+       milliseconds(20),
+       {},
+       false,
+       {},
+       {}},
+      {"state",
+       Reliability::reliable,
+       Durability::volatile_,
+       1,
+       milliseconds(20),
+       {},
+       false,
+       {},
+       {}},
+      {"status", Reliability::reliable, Durability::transient_local, 64, {}, {}, false, {}, {}},
       // Reliable: on a loaded host a receiver's socket overflows now and
       // then, and silence on this topic is how a lost stage is told.
       {"health",
@@ -29,8 +45,9 @@ std::vector<QosProfile>& mutable_profiles() {
        {},
        milliseconds(1000),
        false,
+       {},
        {}},
-      {"request", Reliability::reliable, Durability::volatile_, 16, {}, {}, false, {}},
+      {"request", Reliability::reliable, Durability::volatile_, 16, {}, {}, false, {}, {}},
   };
   return all;
 }
@@ -111,6 +128,20 @@ const QosProfile& profile(std::string_view name) {
                               ")");
 }
 
+std::vector<std::string> partitions_of(const dds_qos_t* qos) {
+  std::vector<std::string> partitions;
+  char** names = nullptr;
+  uint32_t n = 0;
+  if (qos != nullptr && dds_qget_partition(qos, &n, &names)) {
+    for (uint32_t i = 0; i < n; ++i) {
+      if (names[i][0] != '\0') partitions.emplace_back(names[i]);
+      dds_free(names[i]);
+    }
+    dds_free(names);
+  }
+  return partitions;
+}
+
 Qos::Qos(const QosProfile& p, EndpointKind kind) : qos_(dds_create_qos()) {
   dds_qset_reliability(qos_,
                        p.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE
@@ -138,6 +169,12 @@ Qos::Qos(const QosProfile& p, EndpointKind kind) : qos_(dds_create_qos()) {
       dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, to_dds(*p.liveliness_lease));
     }
     if (!p.user_data.empty()) dds_qset_userdata(qos_, p.user_data.data(), p.user_data.size());
+  }
+  if (!p.partitions.empty()) {
+    std::vector<const char*> names;
+    names.reserve(p.partitions.size());
+    for (const auto& name : p.partitions) names.push_back(name.c_str());
+    dds_qset_partition(qos_, static_cast<uint32_t>(names.size()), names.data());
   }
 }
 

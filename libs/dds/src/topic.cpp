@@ -36,12 +36,21 @@ std::optional<std::string> matched_writer_user_data(dds_entity_t reader,
   return out;
 }
 
-const std::string& MatchedWriterUserData::of(dds_instance_handle_t writer) {
+const MatchedWriterUserData::Known& MatchedWriterUserData::lookup(dds_instance_handle_t writer) {
   if (const auto it = known_.find(writer); it != known_.end()) return it->second;
-  static const std::string kUnknown;
-  auto user_data = matched_writer_user_data(reader_, writer);
-  if (!user_data) return kUnknown;
-  return known_.emplace(writer, std::move(*user_data)).first->second;
+  static const Known kUnknown;
+  dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader_, writer);
+  if (endpoint == nullptr) return kUnknown;
+  Known known;
+  void* data = nullptr;
+  size_t size = 0;
+  if (endpoint->qos != nullptr && dds_qget_userdata(endpoint->qos, &data, &size) && data) {
+    known.user_data.assign(static_cast<const char*>(data), size);
+  }
+  dds_free(data);
+  known.partitions = dds::partitions_of(endpoint->qos);
+  dds_builtintopic_free_endpoint(endpoint);
+  return known_.emplace(writer, std::move(known)).first->second;
 }
 
 uint32_t publication_matched(dds_entity_t writer) {

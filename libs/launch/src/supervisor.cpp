@@ -13,6 +13,7 @@
 
 #include "armstack/dds/entity.hpp"
 #include "armstack/dds/qos.hpp"
+#include "armstack/launch/security.hpp"
 #include "armstack/runtime/child_process.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/stop.hpp"
@@ -117,6 +118,17 @@ Supervisor::Supervisor(const config::LoadedDeployment& d, SupervisorOptions o)
     dds_config_path_ = temp_dir_ + "/cyclonedds-" + options_.host + ".xml";
     std::ofstream(dds_config_path_) << host_config(d, options_.host);
   }
+  if (options_.security_dir.empty()) options_.security_dir = security_dir(d);
+  if (!options_.security_dir.empty()) {
+    options_.security_dir = fs::absolute(options_.security_dir);
+    const auto report = check_security(options_.security_dir, d, domain());
+    if (!report.problems.empty()) {
+      std::string text;
+      for (const auto& p : report.problems) text += "\n  " + p;
+      throw std::runtime_error("the keystore " + options_.security_dir.string() +
+                               " does not serve deployment '" + d.proto.name() + "':" + text);
+    }
+  }
   for (const auto& p : planned) {
     Child c;
     c.spec = p;
@@ -126,6 +138,11 @@ Supervisor::Supervisor(const config::LoadedDeployment& d, SupervisorOptions o)
       if (c.argv[i] == "--domain") c.argv[i + 1] = std::to_string(domain());
     }
     if (!dds_config_path_.empty()) c.argv.insert(c.argv.end(), {"--dds-config", dds_config_path_});
+    if (!options_.security_dir.empty()) {
+      // Each process is its own identity, named as the process.
+      c.argv.insert(c.argv.end(),
+                    {"--security", options_.security_dir.string(), "--identity", p.name});
+    }
     c.backoff = d.proto.restart().backoff_s();
     children_.push_back(std::move(c));
   }
@@ -148,7 +165,12 @@ std::string Supervisor::describe() const {
   out << "deployment '" << deployment_.proto.name() << "'"
       << (options_.host.empty() ? "" : " host " + options_.host) << ": " << children_.size()
       << " processes, domain " << domain()
-      << ", DDS: " << (dds_config_path_.empty() ? "built-in loopback" : dds_config_path_) << "\n";
+      << ", DDS: " << (dds_config_path_.empty() ? "built-in loopback" : dds_config_path_)
+      << (options_.security_dir.empty()
+              ? ", no DDS-Security"
+              : ", DDS-Security keystore " + options_.security_dir.string() +
+                    " (each process its own identity)")
+      << "\n";
   for (const auto& c : children_) {
     std::string services;
     for (const auto& s : c.spec.services) services += (services.empty() ? "" : ",") + s;
@@ -164,8 +186,13 @@ void Supervisor::say(const std::string& who, const std::string& line) const {
 
 void Supervisor::start() {
   if (running_) return;
-  participant_ =
-      std::make_unique<dds::Participant>(dds::DomainOptions{domain(), read_file(dds_config_path_)});
+  dds::DomainOptions options(domain(), read_file(dds_config_path_));
+  if (!options_.security_dir.empty()) {
+    options.security =
+        security::Keystore(options_.security_dir)
+            .files(options_.security_identity.empty() ? kLauncher : options_.security_identity);
+  }
+  participant_ = std::make_unique<dds::Participant>(options);
   for (const auto& [name, robot] : deployment_.robots) {
     monitors_.emplace(name, std::make_unique<runtime::HealthMonitor>(*participant_, name));
   }

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "armstack/dds/qos.hpp"
 #include "armstack/dyntype/cdr.hpp"
 #include "armstack/dyntype/error.hpp"
 
@@ -30,6 +31,7 @@ WriterQos writer_qos_from(const dds_qos_t* qos) {
   if (dds_qget_liveliness(qos, &live, &lease) && lease != DDS_INFINITY) {
     w.liveliness_lease_ns = lease;
   }
+  w.partitions = dds::partitions_of(qos);
   return w;
 }
 
@@ -44,6 +46,11 @@ log::StringMap channel_metadata(const std::string& type_name, const WriterQos& q
   if (qos.deadline_ns) m["dds.deadline_ns"] = std::to_string(*qos.deadline_ns);
   if (qos.liveliness_lease_ns) {
     m["dds.liveliness_lease_ns"] = std::to_string(*qos.liveliness_lease_ns);
+  }
+  if (!qos.partitions.empty()) {
+    std::string list;
+    for (const auto& p : qos.partitions) list += (list.empty() ? "" : ",") + p;
+    m["dds.partitions"] = list;
   }
   return m;
 }
@@ -61,6 +68,10 @@ dds_qos_t* reader_qos_for(const WriterQos& writer, int32_t min_depth) {
   } else {
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, std::max(writer.depth, min_depth));
   }
+  // Every partition, the default one included: one reader takes a topic's
+  // samples from all its writers (motor commands travel per joint).
+  const char* every[] = {"*"};
+  dds_qset_partition(q, 1, every);
   return q;
 }
 

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <thread>
 
+#include "armstack/dds/entity.hpp"
 #include "armstack/dyntype/idl.hpp"
 #include "armstack/dyntype/typeobject.hpp"
 #include "armstack/log/error.hpp"
@@ -479,8 +480,13 @@ struct Recorder::Impl {
     dds_lset_data_available(listener, &Impl::on_data);
     raw->reader = dds_create_reader(pp, topic, rq, listener);
     dds_delete_listener(listener);
+    try {
+      dds::check_endpoint(raw->reader, pp, dds::EndpointRole::reader, name, rq);
+    } catch (...) {
+      dds_delete_qos(rq);
+      throw;
+    }
     dds_delete_qos(rq);
-    if (raw->reader < 0) throw std::runtime_error("create reader failed");
     // A local transient-local writer delivers its history inside
     // dds_create_reader, before the listener is armed: take it here.
     take(*raw, raw->reader);

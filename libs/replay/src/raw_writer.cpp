@@ -12,6 +12,7 @@
 #include <new>
 #include <stdexcept>
 
+#include "armstack/dds/entity.hpp"
 #include "armstack/dds/error.hpp"
 #include "armstack/dyntype/cdr.hpp"
 #include "armstack/dyntype/error.hpp"
@@ -74,6 +75,17 @@ dds::QosProfile qos_from_metadata(const log::StringMap& metadata) {
   if (auto v = get(metadata, "dds.deadline_ns")) {
     const int64_t ns = parse_int("dds.deadline_ns", *v);
     if (ns > 0) p.deadline = std::chrono::nanoseconds(ns);
+  }
+  if (auto v = get(metadata, "dds.partitions")) {
+    size_t start = 0;
+    while (start <= v->size()) {
+      const size_t comma = v->find(',', start);
+      const std::string name =
+          v->substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      if (!name.empty()) p.partitions.push_back(name);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
   }
   if (auto v = get(metadata, "dds.liveliness_lease_ns")) {
     const int64_t ns = parse_int("dds.liveliness_lease_ns", *v);
@@ -472,7 +484,7 @@ RawWriter::RawWriter(dds_entity_t participant, RawWriterOptions options)
                                     nullptr);
   if (topic_ < 0) {
     st_free(&st->c);
-    dds::check(topic_, "create topic " + options_.topic + " (" + options_.type_name + ")");
+    dds::check_endpoint(topic_, participant, dds::EndpointRole::topic, options_.topic);
   }
   sertype_ = sertype;  // may be an equal sertype the domain already had
   const dds::Qos qos(options_.qos, dds::EndpointKind::writer);
@@ -484,7 +496,7 @@ RawWriter::RawWriter(dds_entity_t participant, RawWriterOptions options)
   if (writer_ < 0) {
     const dds_entity_t rc = writer_;
     (void)dds_delete(topic_);
-    dds::check(rc, "create writer for " + options_.topic);
+    dds::check_endpoint(rc, participant, dds::EndpointRole::writer, options_.topic, qos.get());
   }
 }
 

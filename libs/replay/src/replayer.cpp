@@ -256,8 +256,11 @@ struct Replayer::Impl {
       if (!it->second.representation) it->second.representation = representation_of(m.data);
     });
 
-    participant =
-        std::make_unique<dds::Participant>(dds::DomainOptions{options.domain, options.dds_config});
+    participant = std::make_unique<dds::Participant>([&] {
+      dds::DomainOptions domain(options.domain, options.dds_config);
+      domain.security = options.security;
+      return domain;
+    }());
     for (auto& [id, p] : pending) {
       if (p.count == 0) {
         skipped.push_back(p.channel->topic + ": no messages in the selected time window");

@@ -100,6 +100,7 @@ HealthPublisher::HealthPublisher(const dds::Participant& participant, const std:
                                  uint32_t joint_mask)
     : writer_(participant, topics::name(robot, topics::kHealth), dds::profile("health")),
       instance_(static_cast<uint32_t>(getpid())),
+      identity_(participant.identity()),
       joint_mask_(joint_mask),
       restarts_(0) {
   if (const char* env = std::getenv("ARMSTACK_RESTARTS")) {
@@ -115,6 +116,7 @@ void HealthPublisher::publish(const std::string& service, const HealthStatus::Sn
   sample.joint_mask = joint_mask_;
   sample.restarts = restarts_;
   copy_bounded(sample.detail, s.detail);
+  copy_bounded(sample.identity, identity_);
   sample.loop.period_p50_us = s.loop.period_p50_us;
   sample.loop.period_p99_us = s.loop.period_p99_us;
   sample.loop.period_max_us = s.loop.period_max_us;
@@ -137,6 +139,7 @@ void HealthMonitor::update() {
     e.instance = h.instance;
     e.state = from_idl(h.state);
     e.detail = h.detail;
+    e.identity = h.identity;
     e.loop = {h.loop.period_p50_us, h.loop.period_p99_us, h.loop.period_max_us,
               h.loop.jitter_p99_us, h.loop.jitter_max_us, h.loop.overruns,
               h.loop.iterations};

@@ -68,6 +68,13 @@ int run_services_main(int argc, char** argv, const std::string& program,
   std::string control_log;
   app.add_option("--control-log", control_log,
                  "controller: write every control tick to this CSV file (armstack plot reads it)");
+  std::string security_dir;
+  std::string identity;
+  app.add_option("--security", security_dir,
+                 "DDS-Security keystore (armstack security init): authenticate, encrypt, and use "
+                 "only the topics this identity is granted");
+  app.add_option("--identity", identity,
+                 "with --security: the identity to run as (the process's name in the deployment)");
   std::vector<std::string> qos_overrides;
   app.add_option("--qos", qos_overrides,
                  "override a QoS profile: NAME:key=value,… (depth, deadline_ms, lease_ms, "
@@ -137,7 +144,16 @@ int run_services_main(int argc, char** argv, const std::string& program,
                                                        entry.name) != selected.end();
       if (chosen) services.push_back(entry);
     }
-    dds::DomainOptions domain_options{domain, read_dds_config(dds_config_path)};
+    dds::DomainOptions domain_options(domain, read_dds_config(dds_config_path));
+    if (!security_dir.empty()) {
+      if (identity.empty()) {
+        throw config::ConfigError("--security " + security_dir +
+                                  ": give --identity NAME, the process's name in the deployment");
+      }
+      domain_options.security = security::Keystore(security_dir).files(identity);
+    } else if (!identity.empty()) {
+      throw config::ConfigError("--identity " + identity + " needs --security DIR");
+    }
     const bool has_loop = std::any_of(services.begin(), services.end(),
                                       [](const ServiceEntry& e) { return e.fixed_rate_loop; });
     domain_options.realtime_threads =
@@ -148,9 +164,11 @@ int run_services_main(int argc, char** argv, const std::string& program,
     for (uint32_t j : joints) joint_list += (joint_list.empty() ? "" : ",") + std::to_string(j);
     std::string service_list;
     for (const auto& e : services) service_list += (service_list.empty() ? "" : ",") + e.name;
-    log->info("starting {}: robot {} ({}), domain {}, DDS config: {}, joints {}", service_list,
+    log->info("starting {}: robot {} ({}), domain {}, DDS config: {}, joints {}, {}", service_list,
               robot->name(), robot->path.string(), domain,
-              dds::describe_domain_config(domain_options), joint_list);
+              dds::describe_domain_config(domain_options), joint_list,
+              identity.empty() ? std::string("no DDS-Security")
+                               : "DDS-Security identity " + identity + " (" + security_dir + ")");
     for (const auto& entry : services) {
       ServiceContext context{
           *participant, *robot,   services.size() == 1 ? log : make_logger(entry.name),

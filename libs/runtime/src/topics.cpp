@@ -1,5 +1,8 @@
 #include "armstack/runtime/topics.hpp"
 
+#include <array>
+#include <stdexcept>
+
 namespace armstack::runtime::topics {
 
 std::string name(std::string_view robot, std::string_view leaf) {
@@ -7,6 +10,85 @@ std::string name(std::string_view robot, std::string_view leaf) {
   n += '/';
   n += leaf;
   return n;
+}
+
+std::string joint_partition(uint32_t joint) {
+  return "joint" + std::to_string(joint);
+}
+
+std::vector<std::string> joint_partitions(const std::vector<uint32_t>& joints, size_t joint_count) {
+  std::vector<std::string> partitions;
+  if (joints.empty()) {
+    for (uint32_t j = 0; j < joint_count; ++j) partitions.push_back(joint_partition(j));
+  } else {
+    for (const uint32_t j : joints) partitions.push_back(joint_partition(j));
+  }
+  return partitions;
+}
+
+namespace {
+
+constexpr Endpoint read(std::string_view leaf, bool per_joint = false) {
+  return {leaf, Use::read, per_joint};
+}
+constexpr Endpoint write(std::string_view leaf, bool per_joint = false) {
+  return {leaf, Use::write, per_joint};
+}
+
+// Every service writes its health and may read the others'.
+constexpr std::array kPlanner{read(kGoal),
+                              read(kCancel),
+                              read(kProgram),
+                              read(kGoalStatus),
+                              read(kGripperState),
+                              read(kJointState),
+                              read(kHealth),
+                              write(kCartesianTrajectory),
+                              write(kJointTrajectory),
+                              write(kGripperCommand),
+                              write(kGoalStatus),
+                              write(kHealth)};
+constexpr std::array kIk{
+    read(kCartesianTrajectory), read(kIkRequest), read(kJointState),  read(kHealth),
+    write(kJointTrajectory),    write(kIkReply),  write(kGoalStatus), write(kHealth)};
+constexpr std::array kController{read(kJointTrajectory),     read(kJointState),  read(kHealth),
+                                 write(kMotorCommand, true), write(kGoalStatus), write(kHealth)};
+constexpr std::array kMotorDriver{read(kMotorCommand, true), read(kHealth), write(kJointState),
+                                  write(kHealth)};
+constexpr std::array kGripper{read(kGripperCommand), read(kHealth), write(kGripperState),
+                              write(kHealth)};
+constexpr std::array<std::string_view, 5> kServices{"planner", "ik", "controller", "motor_driver",
+                                                    "gripper"};
+constexpr std::array<std::string_view, 13> kLeaves{kGoal,
+                                                   kCartesianTrajectory,
+                                                   kJointTrajectory,
+                                                   kMotorCommand,
+                                                   kJointState,
+                                                   kGoalStatus,
+                                                   kHealth,
+                                                   kIkRequest,
+                                                   kIkReply,
+                                                   kCancel,
+                                                   kProgram,
+                                                   kGripperCommand,
+                                                   kGripperState};
+
+}  // namespace
+
+std::span<const Endpoint> endpoints_of(std::string_view service) {
+  if (service == "planner") return kPlanner;
+  if (service == "ik") return kIk;
+  if (service == "controller") return kController;
+  if (service == "motor_driver") return kMotorDriver;
+  if (service == "gripper") return kGripper;
+  throw std::invalid_argument("the topic table has no service '" + std::string(service) + "'");
+}
+
+std::span<const std::string_view> services() {
+  return kServices;
+}
+std::span<const std::string_view> all_leaves() {
+  return kLeaves;
 }
 
 }  // namespace armstack::runtime::topics

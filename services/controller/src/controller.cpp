@@ -30,9 +30,12 @@ Controller::Controller(const runtime::ServiceContext& context)
       joints_(context.joints),
       trajectories_(context.participant, topics::name(robot_.name(), topics::kJointTrajectory),
                     dds::profile("trajectory")),
-      // USER_DATA "controller": the drivers take commands from controllers only.
+      // USER_DATA "controller": the drivers take commands from controllers
+      // only; in its joints' partitions, which DDS-Security grants it.
       commands_(context.participant, topics::name(robot_.name(), topics::kMotorCommand),
-                dds::with_user_data(dds::profile("control"), "controller")),
+                dds::in_partitions(
+                    dds::with_user_data(dds::profile("control"), "controller"),
+                    topics::joint_partitions(context.joints, context.robot.joint_count()))),
       status_(context.participant, robot_.name(), "controller", joint_mask(context.joints)),
       joint_states_(context.participant, robot_.name(), robot_.joint_count(),
                     JointStateCache::Age::by_stamp),

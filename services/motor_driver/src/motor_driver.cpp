@@ -15,9 +15,12 @@ namespace {
 // sample as it arrives, but samples that arrive while it runs (several
 // writers, several threads) wait in the history, and a flood's must not
 // displace the controller's there.
-dds::QosProfile command_reader_profile() {
+// In the partitions of the driver's joints: a controller's commands travel
+// in its joints' partitions (runtime::topics::joint_partition).
+dds::QosProfile command_reader_profile(const std::vector<std::string>& partitions) {
   dds::QosProfile p = dds::profile("control");
   p.history_depth = 64;
+  p.partitions = partitions;
   return p;
 }
 }  // namespace
@@ -30,10 +33,12 @@ MotorDriver::MotorDriver(const runtime::ServiceContext& context)
     : robot_(context.robot),
       log_(context.log),
       commands_(context.participant, topics::name(robot_.name(), topics::kMotorCommand),
-                command_reader_profile()),
+                command_reader_profile(
+                    topics::joint_partitions(context.joints, context.robot.joint_count()))),
       states_(context.participant, topics::name(robot_.name(), topics::kJointState),
               dds::profile("state")),
       slot_of_joint_(robot_.joint_count(), -1),
+      partition_of_joint_(topics::joint_partitions({}, robot_.joint_count())),
       realtime_(context.realtime),
       command_timeout_(std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(robot_.proto.watchdogs().command_timeout_s()))) {
@@ -105,6 +110,19 @@ void MotorDriver::receive_commands() {
             "joint {}: commands from a writer that is not a controller refused (its USER_DATA "
             "must say \"controller\")",
             c.joint);
+      });
+      return;
+    }
+    // The partition is what DDS-Security grants a controller: a command for
+    // joint j counts only from a writer in joint j's partition.
+    const auto& partitions = command_writers_.partitions_of(info.publication_handle);
+    const std::string& wanted = partition_of_joint_[c.joint];
+    if (std::find(partitions.begin(), partitions.end(), wanted) == partitions.end()) {
+      outside_partition_.warn(*log_, [&] {
+        return fmt::format(
+            "joint {}: commands from a writer outside partition {} refused (a controller writes "
+            "each joint's commands in that joint's partition)",
+            c.joint, wanted);
       });
       return;
     }
@@ -350,13 +368,14 @@ void MotorDriver::run(const runtime::StopSource& stop) {
                std::chrono::duration<double, std::milli>(dropped_).count());
   }
   const uint64_t refused = unknown_joint_.total() + non_finite_.total() +
-                           not_a_controller_.total() + second_source_.total();
+                           not_a_controller_.total() + outside_partition_.total() +
+                           second_source_.total();
   if (refused > 0) {
     log_->warn(
         "commands refused: {} for unknown joints, {} non-finite, {} from writers that are not "
-        "controllers, {} from a second controller",
+        "controllers, {} outside their joint's partition, {} from a second controller",
         unknown_joint_.total(), non_finite_.total(), not_a_controller_.total(),
-        second_source_.total());
+        outside_partition_.total(), second_source_.total());
   }
 }
 

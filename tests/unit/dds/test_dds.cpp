@@ -117,6 +117,42 @@ TEST(DdsPubSub, RoundTripWithSequencesBetweenTwoParticipants) {
   EXPECT_EQ(seqs, (std::vector<uint64_t>{1, 2}));
 }
 
+// Motor commands travel in their joint's partition; a reader in "*" (the
+// recorder, topic echo) takes every partition's, the default one included,
+// and the writer's partitions can be read from its match.
+TEST(DdsPubSub, PartitionsSeparateWritersAndAWildcardReaderTakesAll) {
+  testing::TestDomain domain;
+  Participant a(DomainOptions(domain.id()));
+  Participant b(DomainOptions(domain.id()));
+  const std::string topic = "test/motor_command";
+  Writer<armstack_MotorCommand> joint0(a, topic, in_partitions(profile("command"), {"joint0"}));
+  Writer<armstack_MotorCommand> joint1(a, topic, in_partitions(profile("command"), {"joint1"}));
+  Writer<armstack_MotorCommand> plain(a, topic, profile("command"));
+  Reader<armstack_MotorCommand> only0(b, topic, in_partitions(profile("command"), {"joint0"}));
+  Reader<armstack_MotorCommand> every(b, topic, in_partitions(profile("command"), {"*"}));
+  ASSERT_TRUE(only0.wait_for_writers(1, 10s));
+  ASSERT_TRUE(every.wait_for_writers(3, 10s)) << "a \"*\" reader must match every partition";
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(subscription_matched(only0.handle()), 1u);
+  for (auto* w : {&joint0, &joint1, &plain}) {
+    armstack_MotorCommand c{};
+    w->write(c);
+  }
+  MatchedWriterUserData writers(only0.handle());
+  size_t taken0 = 0;
+  size_t taken_all = 0;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while ((taken0 < 1 || taken_all < 3) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+    taken0 += only0.take_each([&](const armstack_MotorCommand&, const dds_sample_info_t& info) {
+      EXPECT_EQ(writers.partitions_of(info.publication_handle), std::vector<std::string>{"joint0"});
+    });
+    taken_all += every.take_each([](const armstack_MotorCommand&, const dds_sample_info_t&) {});
+  }
+  EXPECT_EQ(taken0, 1u);
+  EXPECT_EQ(taken_all, 3u);
+}
+
 TEST(DdsPubSub, WaitForReadersTimesOutWhenNobodyListens) {
   testing::TestDomain domain;
   Participant p(DomainOptions{domain.id(), {}});

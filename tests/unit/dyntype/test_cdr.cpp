@@ -174,6 +174,7 @@ TEST_F(DyntypeCdr, JointStateServiceHealthAndIkReply) {
   sh.restarts = 3;
   std::strcpy(sh.detail, "");
   sh.loop = {10.5, 20.25, 99.0, 4.5, 8.25, 1, 1000};
+  std::strcpy(sh.identity, "planner");
   const auto sh_bytes = serialized(&armstack_ServiceHealth_desc, "dyntype/sh", &sh);
   const Codec shc = codec(&armstack_ServiceHealth_desc);
   EXPECT_EQ(shc.to_json(sh_bytes).dump(),
@@ -181,9 +182,10 @@ TEST_F(DyntypeCdr, JointStateServiceHealthAndIkReply) {
             R"("state":"SERVICE_DEGRADED","joint_mask":0,"restarts":3,"detail":"",)"
             R"("loop":{"period_p50_us":10.5,"period_p99_us":20.25,"period_max_us":99.0,)"
             R"("jitter_p99_us":4.5,"jitter_max_us":8.25,)"
-            R"("overruns":1,"iterations":1000}})");
+            R"("overruns":1,"iterations":1000},"identity":"planner"})");
   const FlatRow sh_row = shc.to_row(sh_bytes);
-  EXPECT_EQ(sh_row.columns.back(), "loop.iterations");
+  EXPECT_EQ(sh_row.columns.back(), "identity");
+  EXPECT_EQ(sh_row.values.back(), "planner");
   EXPECT_EQ(sh_row.columns[7], "detail");
   EXPECT_EQ(sh_row.values[7], "");
   EXPECT_EQ(shc.encode(shc.to_json(sh_bytes)), sh_bytes);

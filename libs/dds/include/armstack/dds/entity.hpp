@@ -6,10 +6,12 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "armstack/dds/error.hpp"
+#include "armstack/security/keystore.hpp"
 
 namespace armstack::dds {
 
@@ -36,6 +38,9 @@ class Entity {
 // traffic on loopback (see domain.cpp); `config` replaces it (XML text or a
 // file:// URI); CYCLONEDDS_URI in the environment replaces both.
 struct DomainOptions {
+  DomainOptions() = default;
+  explicit DomainOptions(uint32_t domain, std::string config_xml = {}, bool realtime = false)
+      : domain_id(domain), config(std::move(config_xml)), realtime_threads(realtime) {}
   uint32_t domain_id = 0;
   std::string config;
   // With the built-in config: run Cyclone's receive, timed-event and
@@ -43,6 +48,10 @@ struct DomainOptions {
   // ordinary process cannot hold up a loop's write or take. Only when the
   // process may use SCHED_FIFO, else Cyclone cannot create its threads.
   bool realtime_threads = false;
+  // DDS-Security: the participant authenticates as this identity, and its
+  // permissions decide which topics it may read and write. Its files are
+  // checked first, so a bad one is named rather than refused in silence.
+  std::optional<security::IdentityFiles> security;
 };
 
 // The built-in configuration: loopback only, no multicast, unicast discovery
@@ -64,14 +73,36 @@ std::string describe_domain_config(const DomainOptions& options);
 class Participant {
  public:
   explicit Participant(const DomainOptions& options = {});
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+  ~Participant();
   [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
   [[nodiscard]] uint32_t domain_id() const { return domain_id_; }
+  // The DDS-Security identity it runs as; "" without security.
+  [[nodiscard]] const std::string& identity() const { return identity_; }
 
  private:
+  void create(const DomainOptions& options);
   std::shared_ptr<void> domain_;  // keeps an explicitly configured domain alive
   Entity entity_;
   uint32_t domain_id_;
+  std::string identity_;
+  bool claimed_ = false;
 };
+
+enum class EndpointRole { topic, writer, reader };
+
+// check() for creating a topic, writer or reader: a refusal by DDS-Security
+// names the topic, the participant's identity, the grant it lacks and what
+// to do. `qos` (may be null) gives the endpoint's partitions.
+dds_entity_t check_endpoint(dds_return_t rc, dds_entity_t participant, EndpointRole role,
+                            const std::string& topic, const dds_qos_t* qos = nullptr);
+
+// The DDS-Security plugins' settings for `files`, as participant QoS
+// properties (the same settings as Cyclone's <Security> element).
+void set_security_properties(dds_qos_t* qos, const security::IdentityFiles& files);
+// The same as Cyclone's <Security> XML element, for a hand-written config.
+std::string security_config_xml(const security::IdentityFiles& files);
 
 // Wakes a WaitSet from another thread (e.g. on shutdown).
 class GuardCondition {

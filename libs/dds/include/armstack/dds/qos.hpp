@@ -26,6 +26,10 @@ struct QosProfile {
   // Writers only: USER_DATA, which a matched reader sees with the writer
   // (the stack puts the writing stage's name there, e.g. "planner").
   std::string user_data;
+  // Partitions of the endpoint's publisher or subscriber; none = the default
+  // partition. Motor commands go in their joint's ("joint0", …), so that
+  // DDS-Security can grant a controller its joints only.
+  std::vector<std::string> partitions;
 };
 
 // The stack's profiles (DESIGN.md "Topics and QoS"):
@@ -42,6 +46,11 @@ inline QosProfile with_user_data(QosProfile p, std::string user_data) {
   p.user_data = std::move(user_data);
   return p;
 }
+// A profile's copy in `partitions`.
+inline QosProfile in_partitions(QosProfile p, std::vector<std::string> partitions) {
+  p.partitions = std::move(partitions);
+  return p;
+}
 const std::vector<QosProfile>& profiles();
 
 // Overrides one profile for this process, from "NAME:key=value,key=value"
@@ -52,6 +61,9 @@ const std::vector<QosProfile>& profiles();
 void override_profile(const std::string& spec);
 // The profile `spec` describes, without applying it (for checking).
 QosProfile parse_profile_override(const std::string& spec);
+
+// The partitions a QoS names (none: the default partition); `qos` may be null.
+std::vector<std::string> partitions_of(const dds_qos_t* qos);
 
 enum class EndpointKind { writer, reader };
 

@@ -54,9 +54,10 @@ class Topic {
  public:
   Topic(const Participant& participant, const std::string& name) : name_(name) {
     validate_topic_name(name);
-    entity_ = Entity(check(dds_create_topic(participant.handle(), TopicTraits<T>::descriptor(),
-                                            name.c_str(), nullptr, nullptr),
-                           "create topic " + name));
+    entity_ =
+        Entity(check_endpoint(dds_create_topic(participant.handle(), TopicTraits<T>::descriptor(),
+                                               name.c_str(), nullptr, nullptr),
+                              participant.handle(), EndpointRole::topic, name));
   }
   [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
   [[nodiscard]] const std::string& name() const { return name_; }
@@ -83,11 +84,20 @@ uint32_t subscription_matched(dds_entity_t reader);
 class MatchedWriterUserData {
  public:
   explicit MatchedWriterUserData(dds_entity_t reader) : reader_(reader) {}
-  const std::string& of(dds_instance_handle_t writer);
+  const std::string& of(dds_instance_handle_t writer) { return lookup(writer).user_data; }
+  // The partitions of the writer's publisher (empty: the default partition).
+  const std::vector<std::string>& partitions_of(dds_instance_handle_t writer) {
+    return lookup(writer).partitions;
+  }
 
  private:
+  struct Known {
+    std::string user_data;
+    std::vector<std::string> partitions;
+  };
+  const Known& lookup(dds_instance_handle_t writer);
   dds_entity_t reader_;
-  std::unordered_map<dds_instance_handle_t, std::string> known_;
+  std::unordered_map<dds_instance_handle_t, Known> known_;
 };
 
 template <Stamped T>
@@ -96,9 +106,9 @@ class Writer {
   Writer(const Participant& participant, const std::string& topic, const QosProfile& profile)
       : participant_(&participant), topic_(participant, topic) {
     const Qos qos(profile, EndpointKind::writer);
-    entity_ =
-        Entity(check(dds_create_writer(participant.handle(), topic_.handle(), qos.get(), nullptr),
-                     "create writer for " + topic));
+    entity_ = Entity(
+        check_endpoint(dds_create_writer(participant.handle(), topic_.handle(), qos.get(), nullptr),
+                       participant.handle(), EndpointRole::writer, topic, qos.get()));
   }
 
   // Fills in the stamp (source time now, next sequence number) and publishes.
@@ -135,9 +145,9 @@ class Reader {
   Reader(const Participant& participant, const std::string& topic, const QosProfile& profile)
       : participant_(&participant), topic_(participant, topic) {
     const Qos qos(profile, EndpointKind::reader);
-    entity_ =
-        Entity(check(dds_create_reader(participant.handle(), topic_.handle(), qos.get(), nullptr),
-                     "create reader for " + topic));
+    entity_ = Entity(
+        check_endpoint(dds_create_reader(participant.handle(), topic_.handle(), qos.get(), nullptr),
+                       participant.handle(), EndpointRole::reader, topic, qos.get()));
     condition_ = Entity(
         check(dds_create_readcondition(entity_.handle(), DDS_ANY_STATE), "create read condition"));
   }

@@ -45,6 +45,12 @@ struct SupervisorOptions {
   std::optional<uint32_t> domain;          // overrides the deployment's
   std::filesystem::path bin_dir;           // where the services' executables are
   std::map<std::string, std::string> env;  // added to every child's environment
+  // The DDS-Security keystore; overrides the deployment's `security { dir }`.
+  std::filesystem::path security_dir;
+  // The identity the supervisor itself reads health as (default "launcher");
+  // a process that is already another identity on the domain passes that
+  // one (Cyclone takes one identity per process and domain).
+  std::string security_identity;
   // Each line the children print, and the supervisor's own reports (who is
   // "launch"); called from the thread that calls poll().
   std::function<void(const std::string& who, const std::string& line)> on_line;

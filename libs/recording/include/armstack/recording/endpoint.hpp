@@ -9,6 +9,7 @@
 #include <regex>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "armstack/dyntype/model.hpp"
 #include "armstack/log/records.hpp"
@@ -23,6 +24,7 @@ struct WriterQos {
   int32_t depth = 1;                           // keep-last depth (keep_all: 0)
   std::optional<int64_t> deadline_ns;          // when finite
   std::optional<int64_t> liveliness_lease_ns;  // when finite
+  std::vector<std::string> partitions;         // of its publisher; empty = the default one
 };
 
 // Missing policies take the DDS defaults for writers (reliable, volatile,

@@ -27,6 +27,8 @@
 #include <utility>
 #include <vector>
 
+#include "armstack/security/keystore.hpp"
+
 namespace armstack::replay {
 
 struct Remap {
@@ -49,6 +51,9 @@ struct ReplayOptions {
   std::vector<Remap> remaps;
   uint32_t domain = 0;
   std::string dds_config;  // "" = the built-in loopback config
+  // DDS-Security identity to replay as (its grant must let it write what is
+  // replayed: the keystore's "replayer"); nullopt = plain DDS.
+  std::optional<security::IdentityFiles> security;
   // Before the first message, wait up to this long for every writer to
   // match a reader (discovery takes ~20 ms on loopback; a volatile sample
   // written before that is lost).

@@ -23,6 +23,7 @@ class HealthPublisher {
  private:
   dds::Writer<armstack_ServiceHealth> writer_;
   uint32_t instance_;
+  std::string identity_;
   uint32_t joint_mask_;
   uint32_t restarts_;
 };
@@ -35,6 +36,7 @@ class HealthMonitor {
     uint32_t instance = 0;
     ServiceState state = ServiceState::starting;
     std::string detail;
+    std::string identity;  // DDS-Security identity; "" without security
     LoopStatistics loop;
     uint32_t joint_mask = 0;
     uint32_t restarts = 0;

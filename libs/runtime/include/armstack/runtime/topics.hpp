@@ -1,7 +1,10 @@
 #pragma once
 // The stack's topic names: <robot>/<leaf>, so several robots share a domain.
+#include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace armstack::runtime::topics {
 
@@ -20,5 +23,27 @@ inline constexpr std::string_view kGripperCommand = "gripper_command";
 inline constexpr std::string_view kGripperState = "gripper_state";
 
 std::string name(std::string_view robot, std::string_view leaf);
+
+// Motor commands travel in their joint's partition, "joint<j>", so that
+// DDS-Security grants each controller its own joints only.
+std::string joint_partition(uint32_t joint);
+// The partitions of `joints`; none = every joint of a `joint_count`-joint robot.
+std::vector<std::string> joint_partitions(const std::vector<uint32_t>& joints, size_t joint_count);
+
+// The topic table: which topics each service reads and writes. DDS-Security
+// permissions (`armstack security init`) are derived from it, so a service
+// that creates an endpoint not listed here is refused at start.
+enum class Use { read, write };
+struct Endpoint {
+  std::string_view leaf;
+  Use use;
+  bool per_joint = false;  // in the partitions of the process's joints
+};
+// Throws std::invalid_argument for a service the table does not know.
+std::span<const Endpoint> endpoints_of(std::string_view service);
+// Every service the table knows, in the order deployments list them.
+std::span<const std::string_view> services();
+// Every leaf above.
+std::span<const std::string_view> all_leaves();
 
 }  // namespace armstack::runtime::topics

@@ -114,6 +114,7 @@ class MotorDriver final : public runtime::Service {
   std::vector<JointIntake> intake_;  // one per entry of joints_
   dds::MatchedWriterUserData command_writers_{commands_.handle()};  // under intake_mutex_
   std::vector<int> slot_of_joint_;  // robot joint index -> entry in joints_, -1 when not ours
+  std::vector<std::string> partition_of_joint_;  // "joint<j>" for every joint of the robot
   runtime::RealtimeMode realtime_;
   Clock::duration command_timeout_;
   Clock::duration max_substep_{};  // one period of the loop, at most 1 ms
@@ -135,7 +136,8 @@ class MotorDriver final : public runtime::Service {
   bool load_error_logged_ = false;
   // Refused commands, each kind logged at most once a second (under
   // intake_mutex_).
-  runtime::ThrottledLog unknown_joint_, non_finite_, not_a_controller_, second_source_;
+  runtime::ThrottledLog unknown_joint_, non_finite_, not_a_controller_, outside_partition_,
+      second_source_;
 };
 
 }  // namespace armstack::services
