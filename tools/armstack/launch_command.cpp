@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "armstack/config/deployment.hpp"
+#include "armstack/dds/topic.hpp"
 #include "armstack/launch/security.hpp"
 #include "armstack/launch/supervisor.hpp"
 #include "armstack/runtime/health.hpp"
@@ -112,11 +113,22 @@ int run_status(const StatusOptions& o) {
   const std::string name = robot_name(o.bus, robot);
   auto participant = make_participant(o.bus);
   runtime::HealthMonitor health(*participant, name);
-  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double>(o.listen));
-  while (Clock::now() < until) {
+  // `listen` s after the last health writer matched (at most 5 s more):
+  // discovery, and with DDS Security each participant's authentication,
+  // can take longer than one listening period.
+  const auto listen =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.listen));
+  const auto give_up = Clock::now() + listen + 5s;
+  auto until = Clock::now() + listen;
+  uint32_t matched = 0;
+  while (Clock::now() < until && Clock::now() < give_up) {
     std::this_thread::sleep_for(20ms);
     health.update();
+    const uint32_t now_matched = dds::subscription_matched(health.reader().handle());
+    if (now_matched > matched) {
+      matched = now_matched;
+      until = Clock::now() + listen;
+    }
   }
   nlohmann::json services = nlohmann::json::array();
   for (const auto& [key, e] : health.entries()) {
@@ -218,7 +230,9 @@ Run add_launch_command(CLI::App& app) {
 Run add_status_command(CLI::App& app) {
   auto o = std::make_shared<StatusOptions>();
   add_bus_options(app, o->bus);
-  app.add_option("--listen", o->listen, "s to listen to the health topic (default 1.2)");
+  app.add_option("--listen", o->listen,
+                 "s to listen to the health topic after the last new writer matched (default "
+                 "1.2; at most 5 s more in all)");
   app.add_flag("--json", o->json, "print JSON");
   return [o] { return run_status(*o); };
 }
