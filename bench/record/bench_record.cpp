@@ -2,7 +2,7 @@
 // minimal raw Cyclone reader measured in the same run.
 //
 // For each payload size (64 B, 1 KiB, 16 KiB of sequence<octet> in an
-// armstack::BenchPayload with a Stamp), this executable forks itself as a
+// armstack::BenchPayload with a SampleStamp), this executable forks itself as a
 // publisher (`--publish DOMAIN SIZE SECONDS`, hidden) that writes as fast as
 // it can for SECONDS on bench/record: reliable, keep-all, so a slow reader
 // slows the writer down instead of losing samples; the throughput is then

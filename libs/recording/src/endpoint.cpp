@@ -98,7 +98,10 @@ std::optional<StampLayout> stamp_layout(const dyntype::TypeLibrary& library) {
       return std::nullopt;
     }
     const dyntype::TypeRef& first = library.resolve(top.members[0].type);
-    if (first.kind() != dyntype::TypeRef::Kind::named || first.name() != "armstack::Stamp") {
+    // armstack::Stamp: the name before the IDL became portable (recordings
+    // made then); OMG IDL takes `Stamp stamp` for a clash of names.
+    if (first.kind() != dyntype::TypeRef::Kind::named ||
+        (first.name() != "armstack::SampleStamp" && first.name() != "armstack::Stamp")) {
       return std::nullopt;
     }
     const auto* stamp = std::get_if<dyntype::StructType>(&library.at(first.name()));

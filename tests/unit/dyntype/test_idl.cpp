@@ -24,7 +24,7 @@ TEST(DyntypeIdl, ParsesTheProjectIdl) {
   for (const auto& m : status.members) names.push_back(m.name);
   EXPECT_EQ(names, (std::vector<std::string>{"stamp", "goal_id", "state", "reason", "text", "stage",
                                              "progress", "trajectory_start_ns", "joint_mask"}));
-  EXPECT_EQ(status.members[0].type, TypeRef::named("armstack::Stamp"));
+  EXPECT_EQ(status.members[0].type, TypeRef::named("armstack::SampleStamp"));
   EXPECT_EQ(status.members[1].type, TypeRef::primitive(Primitive::uint64));
   EXPECT_EQ(status.members[2].type, TypeRef::named("armstack::GoalState"));
   EXPECT_EQ(status.members[4].type, TypeRef::string(160));
@@ -58,13 +58,13 @@ TEST(DyntypeIdl, WritesFoxgloveStyleIdlThatParsesBackEqual) {
   EXPECT_NE(idl.find("module armstack {\n"), std::string::npos) << idl;
   EXPECT_NE(idl.find("  @final struct ServiceHealth {\n"), std::string::npos) << idl;
   EXPECT_NE(idl.find("    @key string<32> service;\n"), std::string::npos) << idl;
-  EXPECT_NE(idl.find("    armstack::Stamp stamp;\n"), std::string::npos) << idl;
+  EXPECT_NE(idl.find("    armstack::SampleStamp stamp;\n"), std::string::npos) << idl;
   EXPECT_NE(idl.find("    sequence<double, 8> start_joints;\n"), std::string::npos) << idl;
   EXPECT_NE(idl.find("  enum GoalState {\n    GOAL_ACCEPTED,\n"), std::string::npos) << idl;
   EXPECT_EQ(idl.find("::armstack"), std::string::npos) << "Foxglove has no leading ::";
   // One module block: every armstack type is in it, dependencies first.
   EXPECT_EQ(idl.find("module", 1), std::string::npos) << idl;
-  EXPECT_LT(idl.find("struct Stamp"), idl.find("struct GoalStatus"));
+  EXPECT_LT(idl.find("struct SampleStamp"), idl.find("struct GoalStatus"));
   EXPECT_LT(idl.find("struct LoopStats"), idl.find("struct ServiceHealth"));
   EXPECT_LT(idl.find("enum ServiceState"), idl.find("struct ServiceHealth"));
   // The top-level struct comes last when nothing depends on it.

@@ -68,7 +68,7 @@ TEST_F(DyntypeTypeObject, GoalStatusInDetail) {
   std::vector<std::string> names;
   for (const auto& [name, def] : lib.types()) names.push_back(name);
   EXPECT_EQ(names, (std::vector<std::string>{"armstack::GoalState", "armstack::GoalStatus",
-                                             "armstack::ReasonCode", "armstack::Stamp"}));
+                                             "armstack::ReasonCode", "armstack::SampleStamp"}));
   const StructType& s = lib.top();
   ASSERT_EQ(s.members.size(), 9u);
   EXPECT_EQ(s.members[3].name, "reason");
@@ -185,7 +185,7 @@ TEST_F(DyntypeTypeObject, RemoteWriterSeenThroughDcpsPublication) {
   EXPECT_EQ(lib->top_level, "armstack::JointTrajectory");
   const TypeLibrary declared = parse_idl(testing::armstack_idl(), {"armstack::JointTrajectory"});
   EXPECT_EQ(lib->top(), declared.top());
-  EXPECT_EQ(lib->at("armstack::Stamp"), declared.at("armstack::Stamp"));
+  EXPECT_EQ(lib->at("armstack::SampleStamp"), declared.at("armstack::SampleStamp"));
   EXPECT_EQ(lib->types().size(), 2u);
 
   // Raw samples of the discovered type, decoded with the discovered model.

@@ -38,7 +38,7 @@ ARMSTACK_DDS_TOPIC_TYPE(armstack_GripperCommand);
 ARMSTACK_DDS_TOPIC_TYPE(armstack_GripperState);
 #undef ARMSTACK_DDS_TOPIC_TYPE
 
-// Every topic type starts with `Stamp stamp`.
+// Every topic type starts with `SampleStamp stamp`.
 template <class T>
 concept Stamped = requires(T t) {
   { t.stamp.seq } -> std::convertible_to<uint64_t>;

@@ -11,7 +11,7 @@
 namespace armstack::dyntype {
 
 // Every constant and type of `library`, each type after the types it uses,
-// in its modules; type references are written fully scoped ("armstack::Stamp"),
+// in its modules; type references are written fully scoped ("armstack::SampleStamp"),
 // so the top-level type is found by its scoped name. Enumerators get
 // @value(N) only where the value is not the previous one + 1, enums
 // @bit_bound(N) only when it is not 32. Throws Error for a recursive type and

@@ -1,7 +1,7 @@
 #pragma once
 // A model of DDS topic types known only at run time: the subset of XTypes a
 // recorder needs (structs, enums, typedefs, sequences, arrays, strings,
-// primitives). Names are scoped without a leading "::" ("armstack::Stamp").
+// primitives). Names are scoped without a leading "::" ("armstack::SampleStamp").
 #include <cstdint>
 #include <functional>
 #include <map>

@@ -46,7 +46,7 @@ dds_qos_t* reader_qos_for(const WriterQos& writer, int32_t min_depth = 1000);
 // True when the top-level struct has a @key member.
 bool is_keyed(const dyntype::TypeLibrary& library);
 
-// Where stamp.seq is in a sample whose type starts with armstack::Stamp
+// Where stamp.seq is in a sample whose type starts with armstack::SampleStamp
 // (int64 source_time_ns, uint64 seq). nullopt for other types.
 struct StampLayout {
   bool top_appendable = false;    // XCDR2: a DHEADER before the members

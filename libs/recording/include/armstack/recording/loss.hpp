@@ -56,7 +56,7 @@ struct TopicLoss {
   uint64_t lost = 0;           // sum of the writers' sequence gaps
   uint64_t queue_dropped = 0;  // recorder queue full
   uint64_t disk_errors = 0;    // taken but not written (write failed)
-  bool has_seq = false;        // the type starts with armstack::Stamp
+  bool has_seq = false;        // the type starts with armstack::SampleStamp
   std::vector<WriterLoss> writers;
 };
 

@@ -40,7 +40,7 @@ class Planner final : public runtime::Service {
   };
   struct MoveRequest {
     uint64_t id = 0;
-    armstack_Stamp stamp{};
+    armstack_SampleStamp stamp{};
     Eigen::Vector3d target = Eigen::Vector3d::Zero();
     planning::Motion motion = planning::Motion::lin;
     planning::Law law = planning::Law::quintic;
