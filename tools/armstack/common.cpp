@@ -52,7 +52,8 @@ std::string robot_name(const BusOptions& options, const std::optional<config::Ro
   return cfg ? cfg->name() : options.robot;
 }
 
-std::unique_ptr<dds::Participant> make_participant(const BusOptions& options) {
+std::unique_ptr<dds::Participant> make_participant(const BusOptions& options,
+                                                   const std::string& default_identity) {
   std::string xml;
   if (!options.dds_config.empty()) {
     std::ifstream in(options.dds_config);
@@ -61,7 +62,7 @@ std::unique_ptr<dds::Participant> make_participant(const BusOptions& options) {
     xml = text.str();
   }
   dds::DomainOptions domain(options.domain, xml);
-  domain.security = identity_files(options.security, "operator");
+  domain.security = identity_files(options.security, default_identity);
   return std::make_unique<dds::Participant>(domain);
 }
 

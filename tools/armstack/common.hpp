@@ -7,6 +7,7 @@
 
 #include "armstack/config/robot.hpp"
 #include "armstack/dds/entity.hpp"
+#include "armstack/launch/security.hpp"
 
 namespace armstack::cli {
 
@@ -36,6 +37,8 @@ void add_bus_options(CLI::App& command, BusOptions& options);
 std::optional<config::RobotConfig> find_robot_config(const std::string& robot);
 std::string robot_name(const BusOptions& options, const std::optional<config::RobotConfig>& config);
 
-std::unique_ptr<dds::Participant> make_participant(const BusOptions& options);
+// As `default_identity` when --security is given without --identity.
+std::unique_ptr<dds::Participant> make_participant(
+    const BusOptions& options, const std::string& default_identity = launch::kOperator);
 
 }  // namespace armstack::cli

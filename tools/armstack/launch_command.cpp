@@ -181,6 +181,7 @@ int run_emit(const EmitOptions& o) {
   std::ofstream(config_path) << host_xml;
   std::cout << config_path << "\n";
   const std::string bin = o.bin.empty() ? bin_dir().string() : o.bin;
+  const fs::path keystore = o.security.empty() ? launch::security_dir(d) : fs::path(o.security);
   for (const auto& p : processes) {
     const std::string unit = "armstack-" + d.proto.name() + "-" + p.name + ".service";
     std::vector<std::string> args = p.arguments;
@@ -188,7 +189,6 @@ int run_emit(const EmitOptions& o) {
       if (args[i] == "--robot") args[i + 1] = fs::absolute(args[i + 1]).string();
     }
     args.insert(args.end(), {"--dds-config", config_path});
-    const fs::path keystore = o.security.empty() ? launch::security_dir(d) : fs::path(o.security);
     if (!keystore.empty()) {
       args.insert(args.end(),
                   {"--security", fs::absolute(keystore).string(), "--identity", p.name});

@@ -109,9 +109,8 @@ Run add_record_command(CLI::App& app) {
         std::cerr << "record: " << topic << " (" << type << ")\n";
       };
     }
-    BusOptions bus{o->robot, o->domain, o->dds_config, o->security};
-    if (bus.security.identity.empty()) bus.security.identity = "recorder";
-    auto participant = make_participant(bus);
+    const BusOptions bus{o->robot, o->domain, o->dds_config, o->security};
+    auto participant = make_participant(bus, launch::kRecorder);
     std::unique_ptr<recording::Recorder> recorder;
     try {
       recorder = std::make_unique<recording::Recorder>(*participant, ro);
@@ -120,7 +119,7 @@ Run add_record_command(CLI::App& app) {
       return kFailure;
     }
     std::unique_ptr<runtime::HealthPublisher> health;
-    if (!robot_name.empty() && participant->identity() == "recorder") {
+    if (!robot_name.empty() && participant->identity() == launch::kRecorder) {
       // The recorder identity reads everything and writes nothing.
       if (!o->quiet)
         std::cerr << "record: no health published (identity recorder writes nothing)\n";

@@ -105,7 +105,7 @@ Run add_replay_command(CLI::App& app) {
                  "timing on a host with late wake-ups; default 0)")
       ->check(CLI::Range(0.0, 10000.0));
   return [options, remaps, dds_config, wait_s, spin_us, security]() -> int {
-    options->security = identity_files(*security, "replayer");
+    options->security = identity_files(*security, launch::kReplayer);
     options->spin = std::chrono::nanoseconds(static_cast<int64_t>(*spin_us * 1e3));
     for (const std::string& r : *remaps) options->remaps.push_back(replay::parse_remap(r));
     if (!dds_config->empty()) {

@@ -33,7 +33,7 @@ struct LiveOptions {
 
 dds::DomainOptions domain_options(const LiveOptions& o) {
   dds::DomainOptions d(o.domain);
-  d.security = identity_files(o.security, "operator");
+  d.security = identity_files(o.security, launch::kOperator);
   return d;
 }
 

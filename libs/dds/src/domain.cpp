@@ -158,16 +158,6 @@ std::string describe_partitions(const std::vector<std::string>& partitions) {
   return "partition" + std::string(partitions.size() > 1 ? "s " : " ") + join(partitions, ", ");
 }
 
-std::vector<std::string> granted_topics(const std::vector<security::TopicRule>& rules) {
-  std::vector<std::string> topics;
-  for (const auto& rule : rules) {
-    for (const auto& t : rule.topics) {
-      topics.push_back(rule.partitions.empty() ? t : t + " [" + join(rule.partitions, ",") + "]");
-    }
-  }
-  return topics;
-}
-
 }  // namespace
 
 void set_security_properties(dds_qos_t* qos, const security::IdentityFiles& f) {
@@ -217,7 +207,6 @@ Participant::Participant(const DomainOptions& options)
     release_identity(domain_id_);
     throw;
   }
-  claimed_ = true;
 }
 
 void Participant::create(const DomainOptions& options) {
@@ -231,25 +220,11 @@ void Participant::create(const DomainOptions& options) {
   const std::string cannot_join =
       "identity '" + files.identity + "' cannot join domain " + std::to_string(domain_id_) + ": ";
   // Checked here first: the plugins refuse a bad file with a code only.
-  const auto problems = security::check_identity(files);
+  const auto problems = security::check_identity(files, domain_id_);
   if (!problems.empty()) {
     throw Error(DDS_RETCODE_NOT_ALLOWED_BY_SECURITY, cannot_join + join(problems, "; "));
   }
   SecureParticipant secure{files, security::read_grant(files)};
-  if (secure.grant.domain != domain_id_) {
-    throw Error(DDS_RETCODE_NOT_ALLOWED_BY_SECURITY,
-                cannot_join + "its grant (" + files.permissions.string() + ") is for domain " +
-                    std::to_string(secure.grant.domain) +
-                    "; make the keystore for this domain (`armstack security init DIR "
-                    "--deployment D --domain " +
-                    std::to_string(domain_id_) + "`)");
-  }
-  const auto governance = security::smime_verify(security::read_file(files.governance),
-                                                 security::read_file(files.ca_certificate));
-  if (const auto e = security::check_governance_document(governance.text, domain_id_); !e.empty()) {
-    throw Error(DDS_RETCODE_NOT_ALLOWED_BY_SECURITY,
-                cannot_join + files.governance.string() + ": " + e);
-  }
   dds_qos_t* qos = dds_create_qos();
   set_security_properties(qos, files);
   const dds_entity_t handle = dds_create_participant(options.domain_id, qos, nullptr);
@@ -270,7 +245,7 @@ Participant::~Participant() {
     secure_participants.erase(entity_.handle());
   }
   entity_.reset();
-  if (claimed_) release_identity(domain_id_);
+  release_identity(domain_id_);
 }
 
 dds_entity_t check_endpoint(dds_return_t rc, dds_entity_t participant, EndpointRole role,
@@ -291,7 +266,10 @@ dds_entity_t check_endpoint(dds_return_t rc, dds_entity_t participant, EndpointR
       const char* right = role == EndpointRole::topic ? "publish or subscribe"
                           : writing                   ? "publish"
                                                       : "subscribe";
-      const auto held = granted_topics(writing ? grant.publish : grant.subscribe);
+      std::vector<std::string> held;
+      for (const auto& rule : writing ? grant.publish : grant.subscribe) {
+        held.push_back(security::describe(rule));
+      }
       message += ": DDS-Security refused it. Identity '" + files.identity + "' (" + grant.subject +
                  ") has no " + right + " grant for " + topic +
                  (role == EndpointRole::topic ? "" : " in " + describe_partitions(partitions)) +
@@ -299,7 +277,7 @@ dds_entity_t check_endpoint(dds_return_t rc, dds_entity_t participant, EndpointR
                  (writing ? "publish " : "subscribe to ") +
                  (held.empty() ? std::string("nothing") : join(held, ", ")) +
                  "). Run this as an identity that has the grant, or add it to the topic table "
-                 "(runtime::topics::uses) and renew with `armstack security init DIR "
+                 "(runtime::topics::endpoints_of) and renew with `armstack security init DIR "
                  "--deployment D`";
     }
   }

@@ -21,34 +21,19 @@ void validate_topic_name(const std::string& name) {
   }
 }
 
-std::optional<std::string> matched_writer_user_data(dds_entity_t reader,
-                                                    dds_instance_handle_t writer) {
-  dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader, writer);
-  if (endpoint == nullptr) return std::nullopt;
-  void* data = nullptr;
-  size_t size = 0;
-  std::string out;
-  if (endpoint->qos != nullptr && dds_qget_userdata(endpoint->qos, &data, &size) && data) {
-    out.assign(static_cast<const char*>(data), size);
-  }
-  dds_free(data);
-  dds_builtintopic_free_endpoint(endpoint);
-  return out;
-}
-
-const MatchedWriterUserData::Known& MatchedWriterUserData::lookup(dds_instance_handle_t writer) {
+const MatchedWriters::Writer& MatchedWriters::of(dds_instance_handle_t writer) {
   if (const auto it = known_.find(writer); it != known_.end()) return it->second;
-  static const Known kUnknown;
+  static const Writer kUnknown;
   dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader_, writer);
   if (endpoint == nullptr) return kUnknown;
-  Known known;
+  Writer known;
   void* data = nullptr;
   size_t size = 0;
   if (endpoint->qos != nullptr && dds_qget_userdata(endpoint->qos, &data, &size) && data) {
     known.user_data.assign(static_cast<const char*>(data), size);
   }
   dds_free(data);
-  known.partitions = dds::partitions_of(endpoint->qos);
+  known.partitions = partitions_of(endpoint->qos);
   dds_builtintopic_free_endpoint(endpoint);
   return known_.emplace(writer, std::move(known)).first->second;
 }

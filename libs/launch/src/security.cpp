@@ -9,6 +9,7 @@ namespace armstack::launch {
 namespace fs = std::filesystem;
 namespace topics = runtime::topics;
 using security::Access;
+using security::describe;
 using security::Grant;
 using security::TopicRule;
 
@@ -64,17 +65,6 @@ Grant process_grant(const config::PlannedProcess& p, const config::LoadedDeploym
   return make_grant(p.name, domain, publish, subscribe);
 }
 
-std::string describe(const TopicRule& rule) {
-  std::string out;
-  for (const auto& t : rule.topics) out += (out.empty() ? "" : ", ") + t;
-  if (!rule.partitions.empty()) {
-    out += " [";
-    for (size_t i = 0; i < rule.partitions.size(); ++i) out += (i ? "," : "") + rule.partitions[i];
-    out += "]";
-  }
-  return out;
-}
-
 }  // namespace
 
 std::vector<Grant> deployment_grants(const config::LoadedDeployment& d, uint32_t domain) {
@@ -96,15 +86,15 @@ std::vector<Grant> deployment_grants(const config::LoadedDeployment& d, uint32_t
   }
   RuleSet write_everything;
   write_everything.add("*", kEveryPartition);
-  const std::pair<const char*, Grant> extra[] = {
-      {kOperator, make_grant(kOperator, domain, operator_publish, read_everything)},
-      {kRecorder, make_grant(kRecorder, domain, {}, read_everything)},
-      {kReplayer, make_grant(kReplayer, domain, write_everything, read_everything)},
-      {kLauncher, make_grant(kLauncher, domain, {}, launcher_subscribe)},
+  const Grant extra[] = {
+      make_grant(kOperator, domain, operator_publish, read_everything),
+      make_grant(kRecorder, domain, {}, read_everything),
+      make_grant(kReplayer, domain, write_everything, read_everything),
+      make_grant(kLauncher, domain, {}, launcher_subscribe),
   };
-  for (const auto& [name, grant] : extra) {
-    if (names.count(name) != 0) {
-      throw config::ConfigError(d.path.string() + ": a process is named '" + name +
+  for (const auto& grant : extra) {
+    if (names.count(grant.identity) != 0) {
+      throw config::ConfigError(d.path.string() + ": a process is named '" + grant.identity +
                                 "', the name of a DDS-Security identity every deployment has; "
                                 "rename the process");
     }
@@ -117,12 +107,11 @@ SecurityReport init_security(const fs::path& dir, const config::LoadedDeployment
                              uint32_t domain, const security::InitOptions& options) {
   SecurityReport report;
   security::Keystore store(dir);
-  report.lines.push_back("CA " + (dir / "ca" / "cert.pem").string() + ": " +
-                         store.ensure_ca(options));
+  const std::string ca = store.ensure_ca(options);
+  report.lines.push_back("CA " + (dir / "ca" / "cert.pem").string() + ": " + ca);
   // Renewing the CA invalidates everything it signed.
   security::InitOptions rest = options;
-  const bool ca_renewed = report.lines.back().ends_with("renewed");
-  rest.force = options.force || ca_renewed;
+  rest.force = options.force || ca == "renewed";
   report.lines.push_back("governance " + (dir / "governance.p7s").string() + " (domain " +
                          std::to_string(domain) + "): " + store.ensure_governance(domain, rest));
   for (const auto& grant : deployment_grants(d, domain)) {
@@ -147,15 +136,10 @@ SecurityReport check_security(const fs::path& dir, const config::LoadedDeploymen
   const auto now = security::Clock::now();
   for (const auto& wanted : deployment_grants(d, domain)) {
     const auto files = store.files(wanted.identity);
-    auto problems = security::check_identity(files, now);
+    auto problems = security::check_identity(files, domain, now);
     Grant held;
     if (problems.empty()) {
       held = security::read_grant(files);
-      if (held.domain != domain) {
-        problems.push_back(files.permissions.string() + " grants domain " +
-                           std::to_string(held.domain) + ", the deployment uses " +
-                           std::to_string(domain));
-      }
       const auto cover = [&](Access access, const std::vector<TopicRule>& rules) {
         for (const auto& rule : rules) {
           for (const auto& topic : rule.topics) {
@@ -183,15 +167,6 @@ SecurityReport check_security(const fs::path& dir, const config::LoadedDeploymen
                              (rights.empty() ? std::string("nothing") : rights));
     }
     report.problems.insert(report.problems.end(), problems.begin(), problems.end());
-  }
-  const auto governance =
-      security::smime_verify(security::read_file(store.files("").governance),
-                             security::read_file(store.files("").ca_certificate));
-  if (!governance.error.empty()) {
-    report.problems.push_back(store.files("").governance.string() + ": " + governance.error);
-  } else if (const auto e = security::check_governance_document(governance.text, domain);
-             !e.empty()) {
-    report.problems.push_back(store.files("").governance.string() + ": " + e);
   }
   return report;
 }

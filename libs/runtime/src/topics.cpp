@@ -57,22 +57,6 @@ constexpr std::array kMotorDriver{read(kMotorCommand, true), read(kHealth), writ
                                   write(kHealth)};
 constexpr std::array kGripper{read(kGripperCommand), read(kHealth), write(kGripperState),
                               write(kHealth)};
-constexpr std::array<std::string_view, 5> kServices{"planner", "ik", "controller", "motor_driver",
-                                                    "gripper"};
-constexpr std::array<std::string_view, 13> kLeaves{kGoal,
-                                                   kCartesianTrajectory,
-                                                   kJointTrajectory,
-                                                   kMotorCommand,
-                                                   kJointState,
-                                                   kGoalStatus,
-                                                   kHealth,
-                                                   kIkRequest,
-                                                   kIkReply,
-                                                   kCancel,
-                                                   kProgram,
-                                                   kGripperCommand,
-                                                   kGripperState};
-
 }  // namespace
 
 std::span<const Endpoint> endpoints_of(std::string_view service) {
@@ -82,13 +66,6 @@ std::span<const Endpoint> endpoints_of(std::string_view service) {
   if (service == "motor_driver") return kMotorDriver;
   if (service == "gripper") return kGripper;
   throw std::invalid_argument("the topic table has no service '" + std::string(service) + "'");
-}
-
-std::span<const std::string_view> services() {
-  return kServices;
-}
-std::span<const std::string_view> all_leaves() {
-  return kLeaves;
 }
 
 }  // namespace armstack::runtime::topics

@@ -148,6 +148,17 @@ bool matches(const std::string& pattern, const std::string& name) {
 
 }  // namespace
 
+std::string describe(const TopicRule& rule) {
+  std::string out;
+  for (const auto& t : rule.topics) out += (out.empty() ? "" : ", ") + t;
+  if (!rule.partitions.empty()) {
+    out += " [";
+    for (size_t i = 0; i < rule.partitions.size(); ++i) out += (i ? "," : "") + rule.partitions[i];
+    out += "]";
+  }
+  return out;
+}
+
 bool Grant::allows(Access access, const std::string& topic,
                    const std::vector<std::string>& partitions) const {
   const std::vector<std::string> wanted =
@@ -210,8 +221,7 @@ std::string check_governance_document(const std::string& xml, uint32_t domain) {
       return "expected one <domain_rule>, found " + std::to_string(rules.size());
     const auto rule = rules.front();
     if (text_of(rule, "id") != std::to_string(domain)) {
-      return "it governs domain " + text_of(rule, "id") + ", the deployment uses " +
-             std::to_string(domain);
+      return "it governs domain " + text_of(rule, "id") + ", not domain " + std::to_string(domain);
     }
     const std::pair<const char*, const char*> expected[] = {
         {"allow_unauthenticated_participants", "false"},

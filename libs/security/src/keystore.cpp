@@ -157,7 +157,8 @@ Grant read_grant(const IdentityFiles& files) {
   }
 }
 
-std::vector<std::string> check_identity(const IdentityFiles& f, Clock::time_point now) {
+std::vector<std::string> check_identity(const IdentityFiles& f, uint32_t domain,
+                                        Clock::time_point now) {
   std::vector<std::string> problems;
   const auto missing = [&](const fs::path& p, const char* what) {
     if (fs::exists(p)) return false;
@@ -195,6 +196,8 @@ std::vector<std::string> check_identity(const IdentityFiles& f, Clock::time_poin
     if (!governance.error.empty()) {
       problems.push_back("the governance document " + f.governance.string() + ": " +
                          governance.error + " (was it edited? " + kHowToRenew + ")");
+    } else if (const auto e = check_governance_document(governance.text, domain); !e.empty()) {
+      problems.push_back("the governance document " + f.governance.string() + ": " + e);
     }
     const auto permissions = smime_verify(read_file(f.permissions), ca_pem);
     if (!permissions.error.empty()) {
@@ -207,6 +210,13 @@ std::vector<std::string> check_identity(const IdentityFiles& f, Clock::time_poin
     if (grant.subject != subject) {
       problems.push_back("the permissions document " + f.permissions.string() + " grants " +
                          grant.subject + ", the certificate is " + subject + "; " + kHowToRenew);
+    }
+    if (grant.domain != domain) {
+      problems.push_back("the permissions document " + f.permissions.string() + " grants domain " +
+                         std::to_string(grant.domain) + ", not domain " + std::to_string(domain) +
+                         ": make the keystore for this domain (`armstack security init DIR "
+                         "--deployment D --domain " +
+                         std::to_string(domain) + "`)");
     }
     if (now < grant.validity.not_before || now >= grant.validity.not_after) {
       problems.push_back("the grant in " + f.permissions.string() + " is valid from " +

@@ -117,7 +117,7 @@ void Controller::take_trajectories(Clock::time_point now) {
     const uint32_t dof = t.joint_count;
     // Only the planner and the ik plan motions: a trajectory from any other
     // writer (a stray tool, a hostile peer) is refused, never tracked.
-    const std::string& stage = source_stages_.of(info.publication_handle);
+    const std::string& stage = source_stages_.of(info.publication_handle).user_data;
     if (stage != "planner" && stage != "ik") {
       foreign_trajectories_.warn(*log_, [&] {
         return fmt::format(
@@ -242,7 +242,7 @@ bool Controller::start_pending(Clock::time_point now) {
   // The instances that can still stop or replace it, as they answer now
   // (none when a test writes trajectories with no planner running).
   std::vector<std::string> sources = {"planner"};
-  if (source_stages_.of(goal_->source) == "ik") sources.emplace_back("ik");
+  if (source_stages_.of(goal_->source).user_data == "ik") sources.emplace_back("ik");
   goal_sources_ = stages_.answering(sources, stage_watch_.timeout());
   goal_->start_wall_ns =
       dds_time() - std::chrono::duration_cast<std::chrono::nanoseconds>(now - goal_->start).count();

@@ -104,7 +104,8 @@ void MotorDriver::receive_commands() {
       });
       return;
     }
-    if (command_writers_.of(info.publication_handle) != "controller") {
+    const auto& writer = command_writers_.of(info.publication_handle);
+    if (writer.user_data != "controller") {
       not_a_controller_.warn(*log_, [&] {
         return fmt::format(
             "joint {}: commands from a writer that is not a controller refused (its USER_DATA "
@@ -115,9 +116,9 @@ void MotorDriver::receive_commands() {
     }
     // The partition is what DDS-Security grants a controller: a command for
     // joint j counts only from a writer in joint j's partition.
-    const auto& partitions = command_writers_.partitions_of(info.publication_handle);
     const std::string& wanted = partition_of_joint_[c.joint];
-    if (std::find(partitions.begin(), partitions.end(), wanted) == partitions.end()) {
+    if (std::find(writer.partitions.begin(), writer.partitions.end(), wanted) ==
+        writer.partitions.end()) {
       outside_partition_.warn(*log_, [&] {
         return fmt::format(
             "joint {}: commands from a writer outside partition {} refused (a controller writes "

@@ -138,14 +138,14 @@ TEST(DdsPubSub, PartitionsSeparateWritersAndAWildcardReaderTakesAll) {
     armstack_MotorCommand c{};
     w->write(c);
   }
-  MatchedWriterUserData writers(only0.handle());
+  MatchedWriters writers(only0.handle());
   size_t taken0 = 0;
   size_t taken_all = 0;
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   while ((taken0 < 1 || taken_all < 3) && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(10ms);
     taken0 += only0.take_each([&](const armstack_MotorCommand&, const dds_sample_info_t& info) {
-      EXPECT_EQ(writers.partitions_of(info.publication_handle), std::vector<std::string>{"joint0"});
+      EXPECT_EQ(writers.of(info.publication_handle).partitions, std::vector<std::string>{"joint0"});
     });
     taken_all += every.take_each([](const armstack_MotorCommand&, const dds_sample_info_t&) {});
   }

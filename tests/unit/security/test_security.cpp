@@ -127,7 +127,7 @@ TEST(Keystore, IdempotentPrivateAndRenewedOnForce) {
             fs::perms::owner_read | fs::perms::owner_write);
   EXPECT_EQ(fs::status(dir.path() / "ca" / "key.pem").permissions() & fs::perms::all,
             fs::perms::owner_read | fs::perms::owner_write);
-  EXPECT_EQ(check_identity(files), std::vector<std::string>{});
+  EXPECT_EQ(check_identity(files, 0), std::vector<std::string>{});
 
   EXPECT_EQ(store.ensure_ca(options), "kept");
   EXPECT_EQ(store.ensure_governance(0, options), "kept");
@@ -142,13 +142,13 @@ TEST(Keystore, IdempotentPrivateAndRenewedOnForce) {
   force.force = true;
   EXPECT_EQ(store.ensure_ca(force), "renewed");
   // The old certificate no longer chains to the new CA: named, with the fix.
-  const auto problems = check_identity(files);
+  const auto problems = check_identity(files, 0);
   ASSERT_FALSE(problems.empty());
   EXPECT_NE(problems.front().find(files.certificate.string()), std::string::npos);
   EXPECT_NE(problems.front().find("--force"), std::string::npos);
   store.ensure_governance(0, force);
   EXPECT_EQ(store.ensure_identity(grant, force), "renewed");
-  EXPECT_EQ(check_identity(files), std::vector<std::string>{});
+  EXPECT_EQ(check_identity(files, 0), std::vector<std::string>{});
   EXPECT_EQ(store.identities(), std::vector<std::string>{"planner"});
 }
 
@@ -166,7 +166,7 @@ TEST(Keystore, TamperedPermissionsAndLooseKeyAreNamed) {
   text.replace(text.find("arm3r/joint_trajectory"), 22, "arm3r/motor_command___");
   write_file(files.permissions, text, fs::perms::owner_read | fs::perms::owner_write);
   fs::permissions(files.private_key, fs::perms::others_read, fs::perm_options::add);
-  const auto problems = check_identity(files);
+  const auto problems = check_identity(files, 0);
   ASSERT_EQ(problems.size(), 2u);
   EXPECT_NE(problems[0].find("chmod 600"), std::string::npos) << problems[0];
   EXPECT_NE(problems[1].find(files.permissions.string()), std::string::npos) << problems[1];
@@ -176,7 +176,7 @@ TEST(Keystore, TamperedPermissionsAndLooseKeyAreNamed) {
 
 TEST(Keystore, MissingFilesSayHowToCreateThem) {
   const TempDir dir;
-  const auto problems = check_identity(Keystore(dir.path()).files("operator"));
+  const auto problems = check_identity(Keystore(dir.path()).files("operator"), 0);
   ASSERT_FALSE(problems.empty());
   EXPECT_NE(problems.front().find("armstack security init"), std::string::npos);
 }

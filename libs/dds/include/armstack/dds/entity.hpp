@@ -87,7 +87,6 @@ class Participant {
   Entity entity_;
   uint32_t domain_id_;
   std::string identity_;
-  bool claimed_ = false;
 };
 
 enum class EndpointRole { topic, writer, reader };

@@ -71,33 +71,24 @@ class Topic {
 bool wait_matched(const Participant& participant, dds_entity_t endpoint, uint32_t status_mask,
                   uint32_t count, std::chrono::nanoseconds timeout);
 uint32_t publication_matched(dds_entity_t writer);
-// The USER_DATA of a writer matched with `reader`; nullopt when it is not
-// (or no longer) matched.
-std::optional<std::string> matched_writer_user_data(dds_entity_t reader,
-                                                    dds_instance_handle_t writer);
 uint32_t subscription_matched(dds_entity_t reader);
 
-// The USER_DATA (e.g. a stage's name) of the writers matched with a reader,
-// asked of DDS once per writer: it does not change, so a flood from a
-// foreign writer costs no DDS query per sample. A writer not matched (any
-// more) reads as "" and is asked again next time. Not thread-safe.
-class MatchedWriterUserData {
+// What the writers matched with a reader say of themselves, asked of DDS
+// once per writer: it does not change, so a flood from a foreign writer
+// costs no DDS query per sample. A writer not matched (any more) reads as
+// empty and is asked again next time. Not thread-safe.
+class MatchedWriters {
  public:
-  explicit MatchedWriterUserData(dds_entity_t reader) : reader_(reader) {}
-  const std::string& of(dds_instance_handle_t writer) { return lookup(writer).user_data; }
-  // The partitions of the writer's publisher (empty: the default partition).
-  const std::vector<std::string>& partitions_of(dds_instance_handle_t writer) {
-    return lookup(writer).partitions;
-  }
+  struct Writer {
+    std::string user_data;                // e.g. the stage's name, "planner"
+    std::vector<std::string> partitions;  // of its publisher; empty: the default one
+  };
+  explicit MatchedWriters(dds_entity_t reader) : reader_(reader) {}
+  const Writer& of(dds_instance_handle_t writer);
 
  private:
-  struct Known {
-    std::string user_data;
-    std::vector<std::string> partitions;
-  };
-  const Known& lookup(dds_instance_handle_t writer);
   dds_entity_t reader_;
-  std::unordered_map<dds_instance_handle_t, Known> known_;
+  std::unordered_map<dds_instance_handle_t, Writer> known_;
 };
 
 template <Stamped T>

@@ -41,9 +41,5 @@ struct Endpoint {
 };
 // Throws std::invalid_argument for a service the table does not know.
 std::span<const Endpoint> endpoints_of(std::string_view service);
-// Every service the table knows, in the order deployments list them.
-std::span<const std::string_view> services();
-// Every leaf above.
-std::span<const std::string_view> all_leaves();
 
 }  // namespace armstack::runtime::topics

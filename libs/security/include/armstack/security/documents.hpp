@@ -17,6 +17,9 @@ struct TopicRule {
   std::vector<std::string> partitions;
 };
 
+// "a/x, a/y [joint0,joint1]": the topics, then the partitions if any.
+std::string describe(const TopicRule& rule);
+
 enum class Access { kPublish, kSubscribe };
 
 // One identity's rights: what its grant allows, everything else denied.

@@ -49,13 +49,13 @@ class Keystore {
   std::filesystem::path dir_;
 };
 
-// Every problem with one identity's files, each a sentence naming the file
-// and what to do; empty when they would let a participant start: files
-// present and readable, key private (0600) and matching the certificate,
-// the certificate signed by the CA and within its validity, governance and
-// permissions signed by the CA, the grant for this certificate's subject
-// and within its validity.
-std::vector<std::string> check_identity(const IdentityFiles& files,
+// Every problem with one identity's files for `domain`, each a sentence
+// naming the file and what to do; empty when they would let a participant
+// join: files present and readable, key private (0600) and matching the
+// certificate, the certificate signed by the CA and within its validity,
+// governance and permissions signed by the CA and for `domain`, the grant
+// for this certificate's subject and within its validity.
+std::vector<std::string> check_identity(const IdentityFiles& files, uint32_t domain,
                                         Clock::time_point now = Clock::now());
 
 // The identity's grant, read from its signed permissions document; throws

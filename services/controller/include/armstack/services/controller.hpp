@@ -92,7 +92,7 @@ class Controller final : public runtime::Service {
   runtime::StageWatch stage_watch_;
   std::vector<runtime::HealthMonitor::Instance> goal_sources_;  // planner (and ik) of goal_
   // The stage ("planner", "ik") of each trajectory writer, from its USER_DATA.
-  dds::MatchedWriterUserData source_stages_{trajectories_.handle()};
+  dds::MatchedWriters source_stages_{trajectories_.handle()};
   runtime::ThrottledLog foreign_trajectories_;
   uint64_t newest_plan_ = 0;                 // plans with a lower plan_seq arrived late: dropped
   trajectory::JointSample reference_;        // at the command's instant

@@ -112,7 +112,7 @@ class MotorDriver final : public runtime::Service {
   std::vector<Joint> joints_;
   runtime::PiMutex intake_mutex_;    // the 1 kHz loop and the command listener
   std::vector<JointIntake> intake_;  // one per entry of joints_
-  dds::MatchedWriterUserData command_writers_{commands_.handle()};  // under intake_mutex_
+  dds::MatchedWriters command_writers_{commands_.handle()};  // under intake_mutex_
   std::vector<int> slot_of_joint_;  // robot joint index -> entry in joints_, -1 when not ours
   std::vector<std::string> partition_of_joint_;  // "joint<j>" for every joint of the robot
   runtime::RealtimeMode realtime_;
