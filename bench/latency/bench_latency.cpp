@@ -570,7 +570,7 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
   dds::QosProfile control = dds::profile("control");
   control.name = "control_observer";
   control.history_depth = 64;  // keep every joint's first command of a goal
-  control.partitions = {"*"};  // every joint's partition
+  control.partitions = dds::every_partition();
   dds::Reader<armstack_MotorCommand> commands(participant,
                                               topics::name(robot, topics::kMotorCommand), control);
   runtime::HealthMonitor health(participant, robot);

@@ -2,7 +2,7 @@
 // minimal raw Cyclone reader measured in the same run.
 //
 // For each payload size (64 B, 1 KiB, 16 KiB of sequence<octet> in an
-// armstack::BenchPayload with a SampleStamp), this executable forks itself as a
+// armstack_bench::BenchPayload with a SampleStamp), this executable forks itself as a
 // publisher (`--publish DOMAIN SIZE SECONDS`, hidden) that writes as fast as
 // it can for SECONDS on bench/record: reliable, keep-all, so a slow reader
 // slows the writer down instead of losing samples; the throughput is then
@@ -107,15 +107,15 @@ bool wait_matched(dds_entity_t writer) {
 
 int publish(uint32_t domain, uint32_t size, double seconds) {
   armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
-  const dds_entity_t topic =
-      dds_create_topic(participant.handle(), &armstack_BenchPayload_desc, kTopic, nullptr, nullptr);
+  const dds_entity_t topic = dds_create_topic(
+      participant.handle(), &armstack_bench_BenchPayload_desc, kTopic, nullptr, nullptr);
   dds_qos_t* q = bench_qos();
   const dds_entity_t writer = dds_create_writer(participant.handle(), topic, q, nullptr);
   dds_delete_qos(q);
   if (writer < 0) return 1;
   if (!wait_matched(writer)) return 2;
   std::vector<uint8_t> bytes(size, 0x5a);
-  armstack_BenchPayload sample{};
+  armstack_bench_BenchPayload sample{};
   sample.data._buffer = bytes.data();
   sample.data._length = size;
   sample.data._maximum = size;
@@ -136,15 +136,15 @@ int publish(uint32_t domain, uint32_t size, double seconds) {
 // One sample per millisecond at absolute times, like the stack's 1 kHz streams.
 int publish_paced(uint32_t domain, double seconds) {
   armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
-  const dds_entity_t topic = dds_create_topic(participant.handle(), &armstack_BenchPayload_desc,
-                                              kPacedTopic, nullptr, nullptr);
+  const dds_entity_t topic = dds_create_topic(
+      participant.handle(), &armstack_bench_BenchPayload_desc, kPacedTopic, nullptr, nullptr);
   dds_qos_t* q = bench_qos();
   const dds_entity_t writer = dds_create_writer(participant.handle(), topic, q, nullptr);
   dds_delete_qos(q);
   if (writer < 0) return 1;
   if (!wait_matched(writer)) return 2;
   std::vector<uint8_t> bytes(64, 0x5a);
-  armstack_BenchPayload sample{};
+  armstack_bench_BenchPayload sample{};
   sample.data._buffer = bytes.data();
   sample.data._length = sample.data._maximum = static_cast<uint32_t>(bytes.size());
   sample.data._release = false;
@@ -287,8 +287,8 @@ struct RawReader {
 
 Result run_raw(const char* self, uint32_t domain, uint32_t size, double seconds) {
   armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
-  const dds_entity_t topic =
-      dds_create_topic(participant.handle(), &armstack_BenchPayload_desc, kTopic, nullptr, nullptr);
+  const dds_entity_t topic = dds_create_topic(
+      participant.handle(), &armstack_bench_BenchPayload_desc, kTopic, nullptr, nullptr);
   RawReader raw;
   dds_qos_t* q = bench_qos();
   dds_listener_t* l = dds_create_listener(&raw);
@@ -384,8 +384,8 @@ ReplayRun replay_once(const char* self, uint32_t domain, long spin_us, const std
   ArrivalReader rx;
   ReplayRun run;
   armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
-  const dds_entity_t topic = dds_create_topic(participant.handle(), &armstack_BenchPayload_desc,
-                                              kPacedTopic, nullptr, nullptr);
+  const dds_entity_t topic = dds_create_topic(
+      participant.handle(), &armstack_bench_BenchPayload_desc, kPacedTopic, nullptr, nullptr);
   dds_qos_t* q = bench_qos();
   dds_listener_t* l = dds_create_listener(&rx);
   dds_lset_data_available(l, &ArrivalReader::on_data);

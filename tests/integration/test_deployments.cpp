@@ -110,7 +110,7 @@ TEST_P(Deployments, GoalSucceedsWithinOneMillimetre) {
 
 INSTANTIATE_TEST_SUITE_P(Shipped, Deployments,
                          ::testing::Values("per_service", "all_in_one", "per_joint", "fivebar",
-                                           "two_robots"));
+                                           "two_robots", "per_service_ros2"));
 
 // per_service_logged under `armstack launch`, recording into `dir` (emptied).
 Process launch_logged(const testing::TestDomain& domain, const std::string& dir) {

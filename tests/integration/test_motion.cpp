@@ -38,7 +38,7 @@ class CommandRecorder {
                                 {},
                                 false,
                                 {},
-                                {"*"}}),  // every joint's partition
+                                dds::every_partition()}),
         thread_([this] {
           while (!stop_) {
             reader_.take_each([&](const armstack_MotorCommand& c, const dds_sample_info_t&) {

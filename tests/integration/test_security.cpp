@@ -322,12 +322,21 @@ struct Exposure {
   size_t in_clear = 0;
 };
 
+// Only the domain's own ports (7400 + 250 domain, 250 of them): other tests
+// running beside this one send plain joint states on loopback too, and an
+// arm at rest at its start pose sends the same bytes in every run.
+std::string domain_ports(uint32_t domain) {
+  const uint32_t first = 7400 + 250 * domain;
+  return "udp and portrange " + std::to_string(first) + "-" + std::to_string(first + 249);
+}
+
 class Capture {
  public:
-  explicit Capture(const std::string& pcap)
+  Capture(const std::string& pcap, uint32_t domain)
       : pcap_(pcap),
-        process_({"/usr/bin/tcpdump", "-i", "lo", "-U", "-w", pcap, "-s", "0", "udp"}, {},
-                 pcap + ".log") {
+        process_(
+            {"/usr/bin/tcpdump", "-i", "lo", "-U", "-w", pcap, "-s", "0", domain_ports(domain)}, {},
+            pcap + ".log") {
     // tcpdump says so on stderr once it listens.
     wait_for_output(process_, "listening on");
   }
@@ -384,7 +393,7 @@ TEST_F(SecureDeployment, ALoopbackCaptureShowsNoJointStateInClear) {
     if (secure) argv.insert(argv.end(), {"--security", store});
     Process launcher(argv, {}, logs_dir() + "/launch-" + name + ".log");
     EXPECT_TRUE(wait_for_output(launcher, "all services ready", 60s)) << launcher.output();
-    Capture capture(logs_dir() + "/" + name + ".pcap");
+    Capture capture(logs_dir() + "/" + name + ".pcap", domain.id());
     std::vector<std::string> record{testing::bin("armstack"),
                                     "record",
                                     "-o",

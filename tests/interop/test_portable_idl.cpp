@@ -33,7 +33,8 @@ TEST(PortableIdl, FastddsgenCompilesIt) {
   const auto r = testing::run_command({"/usr/bin/fastddsgen", "-replace", "-d", out.string(),
                                        testing::source_path("idl/armstack.idl")},
                                       {}, 120s);
-  const bool generated = fs::exists(out / "armstack.h") && fs::exists(out / "armstackPubSubTypes.h");
+  const bool generated =
+      fs::exists(out / "armstack.h") && fs::exists(out / "armstackPubSubTypes.h");
   fs::remove_all(out);
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_EQ(lower(r.out + r.err).find("error"), std::string::npos) << r.out << r.err;
@@ -60,8 +61,8 @@ TEST(PortableIdl, NoCaseInsensitiveClashesEveryStructFinalKeysAnnotated) {
     std::smatch m;
     const std::string code = line.substr(0, line.find("//"));
     if (std::regex_search(code, m, member)) {
-      EXPECT_EQ(types.count(lower(m[1])), 0u) << "member '" << m[1] << "' is named like a type: "
-                                             << line;
+      EXPECT_EQ(types.count(lower(m[1])), 0u)
+          << "member '" << m[1] << "' is named like a type: " << line;
     }
     if (code.find("struct ") != std::string::npos) {
       EXPECT_NE(code.find("@final"), std::string::npos) << line;

@@ -109,15 +109,6 @@ class DeploymentRun {
   std::optional<launch::BackgroundSupervisor> supervisor_;  // last: stopped first
 };
 
-uint64_t new_goal_id() {
-  std::random_device entropy;
-  std::mt19937_64 rng((static_cast<uint64_t>(entropy()) << 32) ^ entropy() ^
-                      static_cast<uint64_t>(getpid()));
-  uint64_t id = 0;
-  while (id == 0) id = rng() >> 11;
-  return id;
-}
-
 // Where the robot's base is: the first joint axis (3R: the origin, on the
 // base yaw axis) or the midpoint of the five-bar's base joints B1, B4.
 Eigen::Vector3d base_point(const config::RobotConfig& robot) {
@@ -223,7 +214,7 @@ int run_accuracy(const AccuracyOptions& o) {
     // One move; "" on success, else what went wrong (and the exit code).
     const auto move_to = [&](const Eigen::Vector3d& target) -> std::pair<int, std::string> {
       armstack_GoalPose goal{};
-      goal.goal_id = new_goal_id();
+      goal.goal_id = services::new_goal_id();
       goal.position = {target.x(), target.y(), target.z()};
       goal.duration_s = duration;
       goal.mode = armstack_TRAJ_STRETCH;

@@ -20,6 +20,7 @@ enum ExitCode : int {
 Run add_goal_command(CLI::App& app);
 Run add_ik_command(CLI::App& app);
 Run add_fk_command(CLI::App& app);
+Run add_urdf_command(CLI::App& app);
 Run add_cancel_command(CLI::App& app);
 Run add_program_command(CLI::App& app);
 Run add_launch_command(CLI::App& app);

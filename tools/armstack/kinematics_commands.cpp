@@ -1,5 +1,5 @@
-// armstack ik / armstack fk: the kinematics library from the command line,
-// with the JSON contract documented in the README.
+// armstack ik / fk / urdf: the kinematics library and the robot's frames
+// from the command line, with the JSON contract documented in the README.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -8,6 +8,7 @@
 #include <random>
 
 #include "armstack/model/ik_answer.hpp"
+#include "armstack/model/robot_frames.hpp"
 #include "armstack/runtime/topics.hpp"
 #include "armstack/services/ik_messages.hpp"
 #include "commands.hpp"
@@ -332,6 +333,15 @@ Run add_fk_command(CLI::App& app) {
   app.add_option("--qd", o->qd, "joint rates, rad/s")->expected(2, 3);
   app.add_flag("--json", o->json, "print the JSON contract (see README)");
   return [o] { return run_fk(*o); };
+}
+
+Run add_urdf_command(CLI::App& app) {
+  auto robot = std::make_shared<std::string>();
+  app.add_option("--robot", *robot, "robot name or config (.pbtxt)")->required();
+  return [robot] {
+    std::cout << model::urdf(config::load_robot(config::find_robot(*robot)));
+    return kOk;
+  };
 }
 
 }  // namespace armstack::cli

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
       armstack::cli::add_deploy_command);
   add("ik", "inverse kinematics: every solution of a target", armstack::cli::add_ik_command);
   add("fk", "forward kinematics of a joint configuration", armstack::cli::add_fk_command);
+  add("urdf", "the robot as URDF, from its config (for rviz2 and other ROS 2 tools)",
+      armstack::cli::add_urdf_command);
   add("plot", "SVG figures and index.html of a control log", armstack::cli::add_plot_command);
   add("record", "record DDS topics to an MCAP file", armstack::cli::add_record_command);
   add("log", "MCAP recordings: info, echo, export, recover", armstack::cli::add_log_command);

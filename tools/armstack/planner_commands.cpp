@@ -27,15 +27,6 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 namespace topics = runtime::topics;
 
-uint64_t new_id() {
-  std::random_device entropy;
-  std::mt19937_64 rng((static_cast<uint64_t>(entropy()) << 32) ^ entropy() ^
-                      static_cast<uint64_t>(getpid()));
-  uint64_t id = 0;
-  while (id == 0) id = rng() >> 11;  // 53 bits: exact as a JSON number
-  return id;
-}
-
 int exit_code_for(armstack_GoalState state) {
   switch (state) {
     case armstack_GOAL_SUCCEEDED:
@@ -179,12 +170,10 @@ class PlannerSession {
           line += std::string(": ") + s.text;
         }
         say(line);
-        // One controller of several (per-joint processes) succeeding is not
-        // the end; the planner says when every joint has.
-        const bool partial = s.state == armstack_GOAL_SUCCEEDED && robot_ &&
-                             std::string_view(s.stage) != "planner" &&
-                             !services::covers_all(s.joint_mask, robot_->joint_count());
-        if (services::is_terminal(s.state) && !partial) final_status = s;
+        if (robot_ ? services::ends_goal(s, robot_->joint_count())
+                   : services::is_terminal(s.state)) {
+          final_status = s;
+        }
       });
     }
     return final_status;
@@ -270,7 +259,7 @@ int run_goal(const GoalOptions& o) {
   if (!session.wait_until_ready(goals, o.ready_timeout)) return kTimeout;
   const Eigen::Vector3d target(o.xyz[0], o.xyz[1], o.xyz[2]);
   armstack_GoalPose goal{};
-  goal.goal_id = new_id();
+  goal.goal_id = services::new_goal_id();
   goal.position = {target.x(), target.y(), target.z()};
   goal.duration_s = o.duration;
   goal.mode = o.reject_on_limits ? armstack_TRAJ_REJECT : armstack_TRAJ_STRETCH;
@@ -365,7 +354,7 @@ int run_program(const ProgramOptions& o) {
     steps.push_back(step);
   }
   armstack_Program message{};
-  message.program_id = new_id();
+  message.program_id = services::new_goal_id();
   std::strncpy(message.name, program.proto.name().c_str(), sizeof message.name - 1);
   message.steps._buffer = steps.data();
   message.steps._length = message.steps._maximum = static_cast<uint32_t>(steps.size());

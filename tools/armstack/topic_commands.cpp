@@ -14,6 +14,8 @@
 
 #include "armstack/dds/entity.hpp"
 #include "armstack/dds/error.hpp"
+#include "armstack/dds/qos.hpp"
+#include "armstack/dds/topic.hpp"
 #include "armstack/dyntype/cdr.hpp"
 #include "armstack/dyntype/typeobject.hpp"
 #include "commands.hpp"
@@ -86,24 +88,35 @@ std::optional<GenericReader> discover(const dds::Participant& participant, const
                                       const dds_sample_info_t& info) {
       if (out || !info.valid_data || name != ep.topic_name) return;
       const dds_typeinfo_t* ti = nullptr;
-      if (dds_builtintopic_get_endpoint_type_info(const_cast<dds_builtintopic_endpoint_t*>(&ep),
-                                                  &ti) != DDS_RETCODE_OK ||
-          ti == nullptr) {
+      (void)dds_builtintopic_get_endpoint_type_info(const_cast<dds_builtintopic_endpoint_t*>(&ep),
+                                                    &ti);
+      // Without type information (Fast DDS sends none), a type compiled
+      // into the project under the writer's type name will do.
+      const dds_topic_descriptor_t* compiled =
+          ti == nullptr ? dds::compiled_descriptor(ep.type_name) : nullptr;
+      if (ti == nullptr && compiled == nullptr) {
         saw_untyped = true;
         return;
       }
       GenericReader g;
       g.type_name = ep.type_name;
-      g.codec.emplace(dyntype::library_from_typeinfo(participant.handle(), ti));
-      dds_topic_descriptor_t* desc = nullptr;
-      dds::check(dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, participant.handle(), ti,
-                                             DDS_SECS(5), &desc),
-                 "type of " + name);
-      const dds_entity_t t =
-          dds_create_topic(participant.handle(), desc, name.c_str(), nullptr, nullptr);
-      dds_delete_topic_descriptor(desc);
-      g.topic =
-          dds::Entity(dds::check_endpoint(t, participant.handle(), dds::EndpointRole::topic, name));
+      dds_entity_t t = 0;
+      if (compiled != nullptr) {
+        t = dds_create_topic(participant.handle(), compiled, name.c_str(), nullptr, nullptr);
+        g.topic = dds::Entity(
+            dds::check_endpoint(t, participant.handle(), dds::EndpointRole::topic, name));
+        g.codec.emplace(dyntype::library_from_entity(t));
+      } else {
+        g.codec.emplace(dyntype::library_from_typeinfo(participant.handle(), ti));
+        dds_topic_descriptor_t* desc = nullptr;
+        dds::check(dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, participant.handle(), ti,
+                                               DDS_SECS(5), &desc),
+                   "type of " + name);
+        t = dds_create_topic(participant.handle(), desc, name.c_str(), nullptr, nullptr);
+        dds_delete_topic_descriptor(desc);
+        g.topic = dds::Entity(
+            dds::check_endpoint(t, participant.handle(), dds::EndpointRole::topic, name));
+      }
       dds_reliability_kind_t rel = DDS_RELIABILITY_BEST_EFFORT;
       dds_duration_t blocking = 0;
       dds_durability_kind_t dur = DDS_DURABILITY_VOLATILE;
@@ -113,8 +126,7 @@ std::optional<GenericReader> discover(const dds::Participant& participant, const
         dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       }
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 256);
-      const char* every_partition[] = {"*"};  // motor commands travel per joint
-      dds_qset_partition(q, 1, every_partition);
+      dds::set_every_partition(q);  // motor commands travel per joint
       const dds_entity_t r = dds_create_reader(participant.handle(), g.topic.handle(), q, nullptr);
       g.reader = dds::Entity(
           dds::check_endpoint(r, participant.handle(), dds::EndpointRole::reader, name, q));
@@ -126,7 +138,8 @@ std::optional<GenericReader> discover(const dds::Participant& participant, const
   if (!out) {
     std::cerr << "topic: no writer of " << name << " with type information within " << wait_s
               << " s"
-              << (saw_untyped ? " (its writers send none: same-process or replayed writers)" : "")
+              << (saw_untyped ? " (its writers send none, and its type is not one armstack knows)"
+                              : "")
               << "\n";
   }
   return out;
@@ -197,11 +210,14 @@ int run_list(const LiveOptions& o) {
     return static_cast<size_t>(std::count_if(m.begin(), m.end(), [](auto& e) { return e.second; }));
   };
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
-  size_t width = 5;
-  for (const auto& [name, row] : topics) width = std::max(width, name.size());
+  size_t width = 5, type_width = 4;  // ROS 2's type names are long
+  for (const auto& [name, row] : topics) {
+    width = std::max(width, name.size());
+    type_width = std::max(type_width, row.type.size());
+  }
   if (!o.json) {
-    std::printf("%-*s  %-32s %7s %7s\n", static_cast<int>(width), "TOPIC", "TYPE", "WRITERS",
-                "READERS");
+    std::printf("%-*s  %-*s %7s %7s\n", static_cast<int>(width), "TOPIC",
+                static_cast<int>(type_width), "TYPE", "WRITERS", "READERS");
   }
   for (const auto& [name, row] : topics) {
     const size_t w = alive(row.writers), r = alive(row.readers);
@@ -209,8 +225,8 @@ int run_list(const LiveOptions& o) {
     if (o.json) {
       out.push_back({{"topic", name}, {"type", row.type}, {"writers", w}, {"readers", r}});
     } else {
-      std::printf("%-*s  %-32s %7zu %7zu\n", static_cast<int>(width), name.c_str(),
-                  row.type.c_str(), w, r);
+      std::printf("%-*s  %-*s %7zu %7zu\n", static_cast<int>(width), name.c_str(),
+                  static_cast<int>(type_width), row.type.c_str(), w, r);
     }
   }
   if (o.json) std::cout << out.dump() << "\n";

@@ -9,8 +9,8 @@ namespace armstack::config {
 
 namespace {
 
-const std::set<std::string> kServices = {"planner",      "ik",      "controller",
-                                         "motor_driver", "gripper", "logger"};
+const std::set<std::string> kServices = {"planner", "ik",     "controller", "motor_driver",
+                                         "gripper", "logger", "ros2_bridge"};
 
 std::string join(const std::vector<std::string>& items, const std::string& sep) {
   std::string out;
@@ -103,10 +103,17 @@ LoadedDeployment parse_deployment(const std::string& text, const std::filesystem
     for (const auto& s : spec.services()) {
       if (!kServices.count(s)) {
         add(where, "process '" + spec.name() + "': unknown service '" + s +
-                       "' (known: planner, ik, controller, motor_driver, gripper, logger)");
-      } else if (s == "logger" && spec.services_size() > 1) {
-        // The all-in-one host runs the control services; the recorder has its own process.
-        add(where, "process '" + spec.name() + "': the logger runs in a process of its own");
+                       "' (known: planner, ik, controller, motor_driver, gripper, logger, "
+                       "ros2_bridge)");
+      } else if ((s == "logger" || s == "ros2_bridge") && spec.services_size() > 1) {
+        // The all-in-one host runs the control services; the recorder and
+        // the bridge have processes of their own.
+        add(where, "process '" + spec.name() + "': the " + s + " runs in a process of its own");
+      } else if (s == "ros2_bridge" && p.has_security()) {
+        add(where, "process '" + spec.name() +
+                       "': the ros2_bridge speaks ROS 2's plain topics, which this "
+                       "deployment's DDS Security would refuse; run it in a deployment "
+                       "without security { }");
       } else if (s == "gripper" && !robot.proto.has_gripper()) {
         add(where, "process '" + spec.name() + "': robot '" + robot_name + "' has no gripper");
       }

@@ -178,4 +178,9 @@ Qos::Qos(const QosProfile& p, EndpointKind kind) : qos_(dds_create_qos()) {
   }
 }
 
+void set_every_partition(dds_qos_t* qos) {
+  const char* every[] = {"", "*"};
+  dds_qset_partition(qos, 2, every);
+}
+
 }  // namespace armstack::dds

@@ -21,6 +21,34 @@ void validate_topic_name(const std::string& name) {
   }
 }
 
+const dds_topic_descriptor_t* compiled_descriptor(std::string_view type_name) {
+  static const dds_topic_descriptor_t* const kCompiled[] = {
+      &armstack_GoalPose_desc,
+      &armstack_CartesianTrajectory_desc,
+      &armstack_JointTrajectory_desc,
+      &armstack_MotorCommand_desc,
+      &armstack_JointState_desc,
+      &armstack_GoalStatus_desc,
+      &armstack_ServiceHealth_desc,
+      &armstack_IkRequest_desc,
+      &armstack_IkReply_desc,
+      &armstack_CancelRequest_desc,
+      &armstack_Program_desc,
+      &armstack_GripperCommand_desc,
+      &armstack_GripperState_desc,
+      &sensor_msgs_msg_dds__JointState__desc,
+      &tf2_msgs_msg_dds__TFMessage__desc,
+      &std_msgs_msg_dds__String__desc,
+      &geometry_msgs_msg_dds__PoseStamped__desc,
+      &action_msgs_msg_dds__GoalStatusArray__desc,
+      &rcl_interfaces_msg_dds__Log__desc,
+  };
+  for (const auto* d : kCompiled) {
+    if (type_name == d->m_typename) return d;
+  }
+  return nullptr;
+}
+
 const MatchedWriters::Writer& MatchedWriters::of(dds_instance_handle_t writer) {
   if (const auto it = known_.find(writer); it != known_.end()) return it->second;
   static const Writer kUnknown;

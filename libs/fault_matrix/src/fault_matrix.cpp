@@ -85,7 +85,7 @@ class Observer {
         statuses_(participant_, topics::name("arm3r", topics::kGoalStatus), dds::profile("status")),
         states_(participant_, topics::name("arm3r", topics::kJointState), dds::profile("state")),
         commands_(participant_, topics::name("arm3r", topics::kMotorCommand),
-                  dds::in_partitions(dds::profile("control"), {"*"})) {}
+                  dds::in_partitions(dds::profile("control"), dds::every_partition())) {}
 
   struct Status {
     uint64_t id;

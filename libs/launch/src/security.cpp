@@ -50,6 +50,11 @@ Grant process_grant(const config::PlannedProcess& p, const config::LoadedDeploym
   RuleSet subscribe;
   const size_t joint_count = d.robots.at(p.robot_name).joint_count();
   for (const auto& service : p.services) {
+    if (service == "ros2_bridge") {
+      throw config::ConfigError("process '" + p.name +
+                                "' runs the ros2_bridge, which speaks ROS 2's plain topics: DDS "
+                                "Security would refuse them; run it without --security");
+    }
     if (service == "logger") {  // a recorder as a service
       subscribe.add("*", kEveryPartition);
       publish.add(topics::name(p.robot_name, topics::kHealth));

@@ -70,8 +70,7 @@ dds_qos_t* reader_qos_for(const WriterQos& writer, int32_t min_depth) {
   }
   // Every partition, the default one included: one reader takes a topic's
   // samples from all its writers (motor commands travel per joint).
-  const char* every[] = {"*"};
-  dds_qset_partition(q, 1, every);
+  dds::set_every_partition(q);
   return q;
 }
 

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "armstack/dds/entity.hpp"
+#include "armstack/dds/topic.hpp"
 #include "armstack/dyntype/idl.hpp"
 #include "armstack/dyntype/typeobject.hpp"
 #include "armstack/log/error.hpp"
@@ -445,9 +446,18 @@ struct Recorder::Impl {
         throw;
       }
     } else {
-      // A writer in this process: Cyclone announces it without type info.
+      // A writer in this process (Cyclone announces it without type info),
+      // or another vendor's (Fast DDS sends none): a topic of this process,
+      // else the type compiled into the project under the writer's type name.
       topic = dds_find_topic(DDS_FIND_SCOPE_LOCAL_DOMAIN, pp, name.c_str(), nullptr, 0);
-      if (topic <= 0) throw std::runtime_error("local topic not found");
+      if (topic <= 0) {
+        const dds_topic_descriptor_t* compiled = dds::compiled_descriptor(ep.type_name);
+        if (compiled == nullptr) throw std::runtime_error("no type information");
+        topic = dds_create_topic(pp, compiled, name.c_str(), nullptr, nullptr);
+        if (topic < 0) throw std::runtime_error("create topic failed");
+        type_information = to_hex(compiled->type_information.data, compiled->type_information.sz);
+        type_mapping = to_hex(compiled->type_mapping.data, compiled->type_mapping.sz);
+      }
       try {
         library = dyntype::library_from_entity(topic);
       } catch (...) {

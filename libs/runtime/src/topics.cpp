@@ -57,6 +57,10 @@ constexpr std::array kMotorDriver{read(kMotorCommand, true), read(kHealth), writ
                                   write(kHealth)};
 constexpr std::array kGripper{read(kGripperCommand), read(kHealth), write(kGripperState),
                               write(kHealth)};
+// Its ROS 2 topics (rt/…) are outside the table: DDS Security does not
+// cover them, and a secure deployment refuses the bridge.
+constexpr std::array kRos2Bridge{read(kJointState), read(kGoalStatus), read(kHealth), write(kGoal),
+                                 write(kHealth)};
 }  // namespace
 
 std::span<const Endpoint> endpoints_of(std::string_view service) {
@@ -65,6 +69,7 @@ std::span<const Endpoint> endpoints_of(std::string_view service) {
   if (service == "controller") return kController;
   if (service == "motor_driver") return kMotorDriver;
   if (service == "gripper") return kGripper;
+  if (service == "ros2_bridge") return kRos2Bridge;
   throw std::invalid_argument("the topic table has no service '" + std::string(service) + "'");
 }
 

@@ -1,10 +1,29 @@
 #include "armstack/services/goal_status.hpp"
 
+#include <unistd.h>
+
 #include <cstring>
+#include <random>
 
 #include "armstack/runtime/topics.hpp"
 
 namespace armstack::services {
+
+bool ends_goal(const armstack_GoalStatus& status, size_t joint_count) {
+  const bool partial = status.state == armstack_GOAL_SUCCEEDED &&
+                       std::string_view(status.stage) != "planner" &&
+                       !covers_all(status.joint_mask, joint_count);
+  return is_terminal(status.state) && !partial;
+}
+
+uint64_t new_goal_id() {
+  std::random_device entropy;
+  std::mt19937_64 rng((static_cast<uint64_t>(entropy()) << 32) ^ entropy() ^
+                      static_cast<uint64_t>(getpid()));
+  uint64_t id = 0;
+  while (id == 0) id = rng() >> 11;
+  return id;
+}
 
 std::string_view to_string(armstack_GoalState state) {
   switch (state) {

@@ -26,6 +26,7 @@ JointStateCache::JointStateCache(const dds::Participant& participant, const std:
       torques_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joint_count))),
       received_(joint_count),
       state_ns_(joint_count, 0),
+      writer_(joint_count, 0),
       braked_ns_(joint_count, 0),
       stamp_ages_(joint_count),
       age_(age) {}
@@ -33,7 +34,7 @@ JointStateCache::JointStateCache(const dds::Participant& participant, const std:
 size_t JointStateCache::update() {
   const auto now = std::chrono::steady_clock::now();
   const int64_t now_ns = dds_time();
-  return reader_.take_each([&](const armstack_JointState& s, const dds_sample_info_t&) {
+  return reader_.take_each([&](const armstack_JointState& s, const dds_sample_info_t& info) {
     if (s.joint >= received_.size()) {
       return refusals_[unknown_joint].warn(log_.get(), [&] {
         return fmt::format("joint state for joint {}, which this robot does not have", s.joint);
@@ -68,6 +69,7 @@ size_t JointStateCache::update() {
             : now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                         stamp_ages_[s.joint].age(s.stamp.source_time_ns, now_ns));
     state_ns_[s.joint] = s.stamp.source_time_ns;
+    writer_[s.joint] = info.publication_handle;
     if (s.braked) braked_ns_[s.joint] = std::max(braked_ns_[s.joint], s.stamp.source_time_ns);
   });
 }

@@ -53,6 +53,17 @@ inline QosProfile in_partitions(QosProfile p, std::vector<std::string> partition
 }
 const std::vector<QosProfile>& profiles();
 
+// The partitions of a reader that takes a topic from every writer: the
+// default partition "" by name, and "*" for the named ones (motor commands
+// travel per joint). Fast DDS, as the DDS specification, does not match "*"
+// with the default partition: a reader in "*" alone gets nothing from it.
+inline const std::vector<std::string>& every_partition() {
+  static const std::vector<std::string> every{"", "*"};
+  return every;
+}
+// Sets them on `qos`.
+void set_every_partition(dds_qos_t* qos);
+
 // Overrides one profile for this process, from "NAME:key=value,key=value"
 // with keys depth, deadline_ms, lease_ms (0 = none), reliability
 // (reliable|best_effort), durability (volatile|transient_local). Call before

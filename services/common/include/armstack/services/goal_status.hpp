@@ -13,6 +13,11 @@ namespace armstack::services {
 std::string_view to_string(armstack_GoalState state);
 std::string_view to_string(armstack_ReasonCode reason);
 bool is_terminal(armstack_GoalState state);
+// Whether `status` ends its goal: terminal, and not one controller of several
+// (per-joint processes) succeeding, since the planner says when every joint has.
+bool ends_goal(const armstack_GoalStatus& status, size_t joint_count);
+// A new goal or program id: random, non-zero, 53 bits (exact as a JSON number).
+uint64_t new_goal_id();
 armstack_ReasonCode reason_for(kinematics::ErrorCode code);
 
 class GoalStatusWriter {

@@ -37,6 +37,8 @@ class JointStateCache {
   // The instant joint `j`'s latest state describes (its stamp.source_time_ns,
   // wall clock, dds_time()); 0 when none has come yet.
   [[nodiscard]] int64_t state_time_ns(uint32_t j) const { return state_ns_[j]; }
+  // The writer (a driver) of joint `j`'s latest state; 0 when none has come yet.
+  [[nodiscard]] dds_instance_handle_t writer_of(uint32_t j) const { return writer_[j]; }
   // Age of joint `j`'s last state (by arrival or by stamp, as constructed);
   // max() when none has come yet.
   [[nodiscard]] std::chrono::nanoseconds age(uint32_t j) const;
@@ -70,6 +72,7 @@ class JointStateCache {
   Eigen::VectorXd positions_, velocities_, torques_;
   std::vector<std::chrono::steady_clock::time_point> received_;
   std::vector<int64_t> state_ns_;
+  std::vector<dds_instance_handle_t> writer_;
   std::vector<int64_t> braked_ns_;  // newest braked state's instant, 0: none since taken
   std::vector<runtime::StampAge> stamp_ages_;
   Age age_;  // per joint: a driver per joint may be elsewhere

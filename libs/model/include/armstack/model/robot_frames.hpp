@@ -1,0 +1,67 @@
+#pragma once
+// The robot as a tree of link frames, for tools that draw it (ROS 2's TF and
+// rviz2, a URDF): which frames there are, where each joint sits in its parent
+// link, and the transform of every joint for a joint configuration.
+//
+// 3R: base_link -(base_yaw, about z)- turret -(shoulder)- upper_arm
+//     -(elbow)- forearm -(fixed, d3 along x)- tool. The shoulder sits at
+//     (a1, 0, d1) in the turret; shoulder and elbow turn about -y, so a
+//     positive angle raises the link (EQUATIONS.md: phi20 absolute, theta
+//     relative). Each link's x axis runs along it.
+// Five-bar: the closed chain opened at the end effector, as a URDF must:
+//     base_link -(theta1 at B1)- link1 -(passive, at l1)- link2 -(fixed, l2)-
+//     tool, and base_link -(theta4 at B4)- link4 -(passive, at l4)- link3.
+//     The passive angles come from FK in the configured assembly mode, so
+//     link3's end meets the tool.
+// Frame names are prefixed with the robot's name ("arm3r_base_link") so
+// several robots share one TF tree.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "armstack/config/robot.hpp"
+#include "armstack/kinematics/expected.hpp"
+
+namespace armstack::model {
+
+enum class JointKind { revolute, fixed };
+
+struct FrameJoint {
+  std::string name;    // the config's joint name for an actuated joint
+  std::string parent;  // frame names
+  std::string child;
+  JointKind kind = JointKind::revolute;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // of the child frame at angle 0, in parent
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  int actuated = -1;  // index into the config's joints; -1: passive or fixed
+};
+
+// A link drawn as a cylinder along its frame's +x from the origin.
+struct LinkShape {
+  std::string frame;
+  double length_m = 0;
+  double radius_m = 0;
+};
+
+struct RobotFrames {
+  std::string robot;
+  std::string base;                // "<robot>_base_link"
+  std::string tool;                // the end effector's frame
+  std::vector<FrameJoint> joints;  // parents before children
+  std::vector<LinkShape> links;
+};
+
+RobotFrames robot_frames(const config::RobotConfig& robot);
+
+// One transform per entry of frames.joints (child in parent) for the
+// actuated joints' positions `q`. Five-bar: an error when the pose cannot be
+// assembled.
+[[nodiscard]] kinematics::Expected<std::vector<Eigen::Isometry3d>> joint_transforms(
+    const RobotFrames& frames, const config::RobotConfig& robot, const Eigen::VectorXd& q);
+
+// The robot as URDF (XML): links with cylinder visuals, revolute joints with
+// the config's limits (passive joints without), fixed tool frames.
+std::string urdf(const config::RobotConfig& robot);
+
+}  // namespace armstack::model
