@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -117,6 +118,8 @@ TEST(FastDds, ReadsStatesAndStatusesSendsGoalAndCancelAndIsRecorded) {
       if (line["stage"] == "planner") last_status[line["goal_id"]] = line;
     }
   }
+  std::printf("Fast DDS read %zu joint states and %zu goal statuses, each equal to Cyclone's\n",
+              state_lines, status_lines);
   // 3 joints at 1 kHz for ~6 s: thousands, each equal to the Cyclone sample.
   EXPECT_GT(state_lines, 3000u) << peer.out.substr(0, 2000);
   EXPECT_GT(status_lines, 4u);

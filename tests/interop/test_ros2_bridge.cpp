@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -222,6 +223,8 @@ class Ros2Bridge : public ::testing::Test {
       ++checked;
     }
     EXPECT_GT(checked, 10u);
+    std::printf("%s: %zu joint states equal to armstack's, %zu /tf composed to FK\n",
+                robot_.name().c_str(), positions_at.size(), checked);
     return intervals;
   }
 
@@ -288,6 +291,8 @@ TEST_F(Ros2Bridge, Arm3rJointStatesTfUrdfAndPoseGoalsForRos2Tools) {
   auto sorted = intervals;
   std::sort(sorted.begin(), sorted.end());
   EXPECT_GE(sorted.front(), 0.00999);
+  std::printf("interval between messages: min %.4f ms, median %.4f ms\n", sorted.front() * 1e3,
+              sorted[sorted.size() / 2] * 1e3);
   EXPECT_NEAR(sorted[sorted.size() / 2], 0.010, 0.0015);
   check_goals(run, {0.5, 0.1, 0.45});
 
@@ -314,6 +319,7 @@ TEST_F(Ros2Bridge, FiveBarEveryControlTick) {
   ASSERT_GT(intervals.size(), 500u);
   auto sorted = intervals;
   std::sort(sorted.begin(), sorted.end());
+  std::printf("interval between messages: median %.4f ms\n", sorted[sorted.size() / 2] * 1e3);
   EXPECT_NEAR(sorted[sorted.size() / 2], 0.001, 0.0005);
   check_goals(run, {0.04, 0.29, 0});
 }
