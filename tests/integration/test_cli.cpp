@@ -2,6 +2,7 @@
 // through the executable.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "armstack/testing/process.hpp"
@@ -116,6 +117,27 @@ TEST(CliUsage, BadInputIsExplained) {
            "--ready-timeout", "0.3"});
   EXPECT_EQ(r.exit_code, 4);  // nothing running on that domain
   EXPECT_NE(r.err.find("no ready planner"), std::string::npos) << r.err;
+  // A range in words, not the largest double's 309 digits.
+  r = cli({"goal", "--robot", kArm, "--xyz", "0.3", "0.2", "0.6", "--duration", "-1"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--duration: '-1' is not a number of 0 or more"), std::string::npos)
+      << r.err;
+  EXPECT_LT(r.err.size(), 200u) << r.err;
+  r = cli({"topic", "hz", "arm3r/joint_state", "--window", "nan"});
+  EXPECT_NE(r.err.find("'nan' is not a number greater than 0"), std::string::npos) << r.err;
+}
+
+// program run takes the robot from the program file when --robot is not given.
+TEST(CliUsage, ProgramRunTakesTheRobotFromTheFile) {
+  auto r = cli(
+      {"program", "run", testing::source_path("deploy/programs/pick_and_place.pbtxt"), "--check"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("program 'pick_and_place' is valid"), std::string::npos) << r.out;
+  const std::string file = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/no_robot_program.pbtxt";
+  std::ofstream(file) << "name: \"no_robot\"\nsteps { wait { seconds: 1 } }\n";
+  r = cli({"program", "run", file, "--check"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("names no robot: add robot:"), std::string::npos) << r.err;
 }
 
 }  // namespace

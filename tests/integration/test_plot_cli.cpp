@@ -157,6 +157,9 @@ struct Synthetic {
 
 // Writes one log per entry of `files` (each a list of joints), samples on
 // t = i / rate over [0, 2.8] s; returns the expected summary.
+// Where the synthetic logs' first tick is on the controller's clock.
+constexpr double kBootToStart_s = 4979.25;
+
 Synthetic write_logs(const std::vector<std::pair<fs::path, std::vector<int>>>& files,
                      const std::string& robot = "arm3r") {
   std::vector<std::ofstream> out;
@@ -180,6 +183,8 @@ Synthetic write_logs(const std::vector<std::pair<fs::path, std::vector<int>>>& f
   for (int i = 0; i < n; ++i) {
     const double t = i / kRate;
     const State r = reference(t), m = reference(t - kLag);
+    // t_s is the controller's monotonic clock: seconds since the machine booted.
+    const double t_s = kBootToStart_s + t;
     std::array<double, 3> q_ref{}, q{};
     for (int j = 0; j < 3; ++j) {
       q_ref[j] = as_logged(r.q[j]);
@@ -191,7 +196,7 @@ Synthetic write_logs(const std::vector<std::pair<fs::path, std::vector<int>>>& f
     sum += e * e;
     for (size_t k = 0; k < files.size(); ++k) {
       char line[64];
-      std::snprintf(line, sizeof line, "%.6f,%ld", t, r.goal);
+      std::snprintf(line, sizeof line, "%.6f,%ld", t_s, r.goal);
       out[k] << line;
       for (int j : files[k].second) {
         const double ff = 14.8 * r.qdd[j], fb = 3330 * (r.q[j] - m.q[j]);
@@ -242,7 +247,8 @@ TEST(CliPlot, DrawsEveryFigureAndTheSummaryMatches) {
     EXPECT_EQ(xml_problem(svg), "") << file;
     EXPECT_NE(svg.find("<svg xmlns=\"http://www.w3.org/2000/svg\""), std::string::npos) << file;
     EXPECT_NE(svg.find("<title>" + title + "</title>"), std::string::npos) << file;
-    EXPECT_NE(svg.find(">time since the controller started (s)</text>"), std::string::npos);
+    EXPECT_NE(svg.find(">time since the first logged tick (s)</text>"), std::string::npos);
+    EXPECT_EQ(svg.find("starts at 4979"), std::string::npos) << file;  // not the boot clock
     EXPECT_NE(svg.find(">goal 1</text>"), std::string::npos) << file;  // goal markers
     EXPECT_NE(svg.find(">goal 2</text>"), std::string::npos) << file;
   }
@@ -269,6 +275,14 @@ TEST(CliPlot, DrawsEveryFigureAndTheSummaryMatches) {
   EXPECT_NEAR(rms, expected.rms_mm, 1e-6 * expected.rms_mm);
   EXPECT_NEAR(summary_value(html, "max_joint_error_mrad"), expected.max_joint_mrad, 1e-6);
   EXPECT_NE(r.out.find("RMS"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("time axis: 0 s is the first logged tick (t_s 4979.250 s)"),
+            std::string::npos)
+      << r.out;
+  // --from/--to count from the first tick too.
+  const auto cropped = plot(
+      {(dir / "run.csv").string(), "-o", (dir / "cropped").string(), "--from", "1", "--to", "2"});
+  ASSERT_EQ(cropped.exit_code, 0) << cropped.err;
+  EXPECT_NEAR(summary_value(read(dir / "cropped" / "index.html"), "duration_s"), 1.0, 1e-9);
 }
 
 TEST(CliPlot, MergesOneLogPerJointOnTime) {
@@ -349,7 +363,8 @@ TEST(CliPlot, BadInputNamesFileAndLine) {
   };
 
   auto bad_number = lines;
-  bad_number[8].replace(bad_number[8].find(',', 10) + 1, 0, "x");  // line 9, field 3 (q_ref_0)
+  // line 9, field 3 (q_ref_0): after the second comma
+  bad_number[8].replace(bad_number[8].find(',', bad_number[8].find(',') + 1) + 1, 0, "x");
   expect_error(write("number.csv", bad_number), {"number.csv:9:", "q_ref_0", "not a number"});
 
   auto short_line = lines;

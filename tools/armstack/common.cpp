@@ -1,10 +1,35 @@
 #include "common.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 namespace armstack::cli {
+
+namespace {
+CLI::Validator number_check(bool zero_allowed) {
+  return CLI::Validator(
+      [zero_allowed](std::string& text) -> std::string {
+        double v = 0;
+        const bool number = CLI::detail::lexical_cast(text, v) && std::isfinite(v);
+        if (number && (zero_allowed ? v >= 0 : v > 0)) return "";
+        return "'" + text + "' is not " +
+               (zero_allowed ? "a number of 0 or more" : "a number greater than 0");
+      },
+      zero_allowed ? "NUMBER >= 0" : "NUMBER > 0");
+}
+}  // namespace
+
+const CLI::Validator& non_negative() {
+  static const CLI::Validator check = number_check(true);
+  return check;
+}
+
+const CLI::Validator& positive() {
+  static const CLI::Validator check = number_check(false);
+  return check;
+}
 
 void add_security_options(CLI::App& command, SecurityOptions& options) {
   if (const char* env = std::getenv("ARMSTACK_SECURITY")) options.dir = env;
@@ -24,11 +49,12 @@ std::optional<security::IdentityFiles> identity_files(const SecurityOptions& opt
       .files(options.identity.empty() ? default_identity : options.identity);
 }
 
-void add_bus_options(CLI::App& command, BusOptions& options) {
+void add_bus_options(CLI::App& command, BusOptions& options, bool robot_required) {
   if (const char* env = std::getenv("ARMSTACK_DOMAIN")) {
     options.domain = static_cast<uint32_t>(std::strtoul(env, nullptr, 10));
   }
-  command.add_option("--robot", options.robot, "robot name or config (.pbtxt)")->required();
+  auto* robot = command.add_option("--robot", options.robot, "robot name or config (.pbtxt)");
+  if (robot_required) robot->required();
   command.add_option("--domain", options.domain, "DDS domain id (default: $ARMSTACK_DOMAIN or 0)")
       ->check(CLI::Range(0u, 232u));
   command

@@ -11,6 +11,11 @@
 
 namespace armstack::cli {
 
+// Number checks that say the range in words (CLI11's own print the largest
+// double's 309 digits as the upper bound).
+const CLI::Validator& non_negative();  // 0 or more, finite
+const CLI::Validator& positive();      // more than 0, finite
+
 // DDS-Security for a command: the keystore and the identity to act as.
 struct SecurityOptions {
   std::string dir;       // "" = plain DDS
@@ -30,7 +35,9 @@ struct BusOptions {
   SecurityOptions security;
 };
 
-void add_bus_options(CLI::App& command, BusOptions& options);
+// --robot (required unless `robot_required` is false: the command finds it
+// elsewhere), --domain, --dds-config and the security options.
+void add_bus_options(CLI::App& command, BusOptions& options, bool robot_required = true);
 
 // The robot's config when one can be found (a path, or a name in the robot
 // search path); nullopt for a bare name without a config.

@@ -318,7 +318,16 @@ struct ProgramOptions {
   double ready_timeout = 15, timeout = 600;
 };
 
-int run_program(const ProgramOptions& o) {
+int run_program(const ProgramOptions& options) {
+  ProgramOptions o = options;
+  if (o.bus.robot.empty()) {
+    o.bus.robot = config::program_robot(o.file);  // the robot the program names
+    if (o.bus.robot.empty()) {
+      throw config::ConfigError(o.file +
+                                ": the program names no robot: add robot: \"NAME\" to "
+                                "it, or give --robot NAME");
+    }
+  }
   // Checked before anything is sent: a bad program moves nothing.
   const auto robot = find_robot_config(o.bus.robot);
   if (!robot) {
@@ -384,7 +393,7 @@ Run add_goal_command(CLI::App& app) {
       ->required();
   app.add_option("--duration", o->duration,
                  "move duration in s (default: the fastest within the limits)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_option("--motion", o->motion, "lin (straight line) or ptp (joint space)")
       ->check(CLI::IsMember({"lin", "ptp"}));
   app.add_option("--law", o->law, "time law: quintic, trapezoidal or scurve")
@@ -411,7 +420,7 @@ Run add_program_command(CLI::App& app) {
   auto o = std::make_shared<ProgramOptions>();
   app.require_subcommand(1);
   CLI::App* run = app.add_subcommand("run", "check a program file and run it on the planner");
-  add_bus_options(*run, o->bus);
+  add_bus_options(*run, o->bus, /*robot_required=*/false);  // default: the program's robot
   run->add_option("file", o->file, "program (.pbtxt)")->required()->check(CLI::ExistingFile);
   run->add_flag("--wait", o->wait, "follow the program until it ends");
   run->add_flag("--json", o->json, "print the final status as JSON");

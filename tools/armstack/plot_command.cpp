@@ -357,8 +357,9 @@ void crop(Recording& run, std::optional<double> from, std::optional<double> to) 
   const auto b = size_t(std::lower_bound(run.t.begin(), run.t.end(), lo) - run.t.begin());
   const auto e = size_t(std::upper_bound(run.t.begin(), run.t.end(), hi) - run.t.begin());
   if (b >= e) {
-    throw PlotError("no samples between --from and --to: the log covers t_s " +
-                    std::to_string(run.t.front()) + " .. " + std::to_string(run.t.back()) + " s");
+    throw PlotError("no samples between --from and --to: the log covers " +
+                    std::to_string(run.t.front()) + " .. " + std::to_string(run.t.back()) +
+                    " s since its first tick");
   }
   auto cut = [&](auto& v) { v = std::vector(v.begin() + long(b), v.begin() + long(e)); };
   cut(run.t);
@@ -555,6 +556,10 @@ class PlotJob {
       for (auto& log : logs) log.robot = o_.robot;
     }
     run_ = merge(std::move(logs));
+    // The axis is time since the log's first tick: t_s is the controller's
+    // monotonic clock, whose zero is the machine's boot.
+    log_start_t_s_ = run_.t.front();
+    for (double& t : run_.t) t -= log_start_t_s_;
     crop(run_, o_.from, o_.to);
     try {
       robot_ = config::load_robot(config::find_robot(robot_arg));
@@ -617,6 +622,8 @@ class PlotJob {
  private:
   // What every figure shares: time axis, goal spans and start markers.
   void figures_common() {
+    summary_lines_.push_back("time axis: 0 s is the first logged tick (t_s " +
+                             fixed(log_start_t_s_, 3) + " s)");
     for (size_t g = 0; g < goals_.size(); ++g) {
       const auto& goal = goals_[g];
       const double t0 = run_.t[goal.begin];
@@ -636,7 +643,7 @@ class PlotJob {
       f.caption +=
           " Shaded: a goal is active; dashed vertical lines: goal starts (goal_id changes).";
     }
-    f.x_label = "time since the controller started (s)";
+    f.x_label = "time since the first logged tick (s)";
     f.events = events_;
     f.spans = spans_;
     f.span_label = "goal active";
@@ -979,6 +986,7 @@ figcaption { color: #555; font-size: 13px; margin-top: 4px; } nav a { margin-rig
 
   const Options& o_;
   Recording run_;
+  double log_start_t_s_ = 0;  // t_s of the first tick, the axis's zero
   config::RobotConfig robot_;
   std::unique_ptr<model::RobotKinematics> kin_;
   bool all_joints_ = false;
@@ -1003,8 +1011,10 @@ Run add_plot_command(CLI::App& app) {
       ->required();
   app.add_option("--robot", o->robot,
                  "robot name or config (.pbtxt) (default: the log's '# robot:')");
-  app.add_option("--from", o->from, "first t_s to plot, s (default: the log's start)");
-  app.add_option("--to", o->to, "last t_s to plot, s (default: the log's end)");
+  app.add_option("--from", o->from,
+                 "first instant to plot, s since the log's first tick (default: 0)");
+  app.add_option("--to", o->to,
+                 "last instant to plot, s since the log's first tick (default: its end)");
   app.add_option("--width", o->width, "figure width in px (default 960)")
       ->check(CLI::Range(480.0, 4000.0));
   app.add_option("--smooth-ms", o->smooth_ms,

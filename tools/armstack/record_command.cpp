@@ -64,11 +64,11 @@ Run add_record_command(CLI::App& app) {
                  "robot name or config: stored in the file, health published on <robot>/health");
   app.add_option("--deployment", o->deployment, "deployment file, stored in the file");
   app.add_option("--duration", o->duration, "stop after S seconds (default: until SIGINT/SIGTERM)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_option("--split-size", o->split_size_mb, "start a new file every MB megabytes")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_option("--split-duration", o->split_duration, "start a new file every S seconds")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_flag("-q,--quiet", o->quiet, "print only the summary at exit");
   app.add_flag("--force", o->force,
                "replace the output file if it exists (a split never replaces: it numbers on)");

@@ -79,15 +79,14 @@ Run add_replay_command(CLI::App& app) {
   app.add_option("file", options->file, "MCAP log (armstack record)")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("--rate", options->rate, "speed factor (2 = twice as fast)")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--rate", options->rate, "speed factor (2 = twice as fast)")->check(positive());
   app.add_flag("--loop", options->loop, "start over at the end until stopped");
   app.add_option("--topics", options->include, "replay only topics matching this regex");
   app.add_option("--exclude", options->exclude, "skip topics matching this regex");
   app.add_option("--start", options->start_s, "start S seconds after the first message")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_option("--end", options->end_s, "stop S seconds after the first message")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_option("--remap", *remaps, "FROM:TO topic prefix rename, e.g. arm3r/:arm3r_replay/");
   app.add_option("--domain", options->domain, "DDS domain id (default: $ARMSTACK_DOMAIN or 0)")
       ->check(CLI::Range(0u, 232u));
@@ -95,7 +94,7 @@ Run add_replay_command(CLI::App& app) {
                  "Cyclone DDS XML config (default: built-in loopback config)")
       ->check(CLI::ExistingFile);
   app.add_option("--wait", *wait_s, "wait up to S seconds for readers before starting")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_flag("--paused", options->start_paused, "start paused (step with 's' on a terminal)");
   auto security = std::make_shared<SecurityOptions>();
   add_security_options(app, *security);

@@ -45,7 +45,7 @@ void add_live_options(CLI::App& app, LiveOptions& o, const char* wait_help) {
   }
   app.add_option("--domain", o.domain, "DDS domain id (default: $ARMSTACK_DOMAIN or 0)")
       ->check(CLI::Range(0u, 232u));
-  app.add_option("--wait", o.wait_s, wait_help)->check(CLI::NonNegativeNumber);
+  app.add_option("--wait", o.wait_s, wait_help)->check(non_negative());
   app.add_flag("--json", o.json, "JSON output");
   add_security_options(app, o.security);
 }
@@ -337,9 +337,9 @@ Run add_topic_command(CLI::App& app) {
   hz->add_option("topic", *topic, "topic name")->required();
   add_live_options(*hz, *hz_o, "wait up to S seconds for a writer (default 10)");
   hz->add_option("--window", *window, "statistics over the last S seconds (default 5)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   hz->add_option("--duration", *duration, "stop after S seconds (default: never)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   return [=]() -> int {
     if (*list) return run_list(*list_o);
     if (*echo) return run_echo(*echo_o, *topic, *count);

@@ -206,4 +206,10 @@ LoadedProgram load_program(const std::filesystem::path& path, const RobotConfig&
   return validate(std::move(proto), path.string(), SourceMap(path.string(), &tree), robot);
 }
 
+std::string program_robot(const std::filesystem::path& path) {
+  RobotProgram proto;
+  parse_text_file(path, proto, nullptr);
+  return proto.robot();
+}
+
 }  // namespace armstack::config

@@ -23,6 +23,13 @@ std::string readable(double v) {
   return std::abs(v) < 1e6 ? fmt::format("{:.4f}", v) : fmt::format("{:.6g}", v);
 }
 
+// A requested duration in a message: milliseconds in the usual range, and
+// %g outside it (a 1e308 s request prints as 1e+308, a 1e-300 one not as 0.000).
+std::string seconds_text(double v) {
+  return v == 0 || (std::abs(v) >= 1e-3 && std::abs(v) < 1e6) ? fmt::format("{:.3f}", v)
+                                                              : fmt::format("{:.4g}", v);
+}
+
 // Quintic law peaks per unit distance: max sd = 15/(8T), max sdd = 10/(sqrt(3) T^2).
 constexpr double kQuinticPeakVelocity = 15.0 / 8.0;
 const double kQuinticPeakAcceleration = 10.0 / std::sqrt(3.0);
@@ -164,9 +171,10 @@ kinematics::Expected<MotionPlanner::Laws> MotionPlanner::laws_for(
   const trajectory::LawFamily family = family_of(request.law);
   const auto too_short = [&](double fastest) -> kinematics::Expected<Laws> {
     return Error{ErrorCode::out_of_limits,
-                 fmt::format("a {:.3f} s move is shorter than the fastest {} {} move within the "
+                 fmt::format("a {} s move is shorter than the fastest {} {} move within the "
                              "limits ({:.3f} s)",
-                             duration, to_string(request.law), to_string(request.motion), fastest)};
+                             seconds_text(duration), to_string(request.law),
+                             to_string(request.motion), fastest)};
   };
   if (request.motion == Motion::lin) {
     const double distance = (request.target - start.position).norm();
@@ -336,8 +344,8 @@ kinematics::Expected<PlannedMotion> MotionPlanner::plan(const MotionRequest& req
   }
   if (request.duration > max_duration_) {
     return Error{ErrorCode::invalid_input,
-                 fmt::format("duration {:.3f} s exceeds the planner's maximum {:.3f} s",
-                             request.duration, max_duration_)};
+                 fmt::format("duration {} s exceeds the planner's maximum {:.3f} s",
+                             seconds_text(request.duration), max_duration_)};
   }
   MotionRequest req = request;
   if (robot_.kind == config::RobotKind::five_bar) req.target.z() = 0.0;
@@ -371,8 +379,8 @@ kinematics::Expected<PlannedMotion> MotionPlanner::plan(const MotionRequest& req
     const auto laws = laws_for(req, *start, q_target, duration, may_stretch);
     if (!laws) return laws.error();
     if (laws->duration > duration && req.duration > 0 && stretched.empty()) {
-      stretched = fmt::format(" (stretched from {:.3f} s: the {} law's limits)", req.duration,
-                              to_string(req.law));
+      stretched = fmt::format(" (stretched from {} s: the {} law's limits)",
+                              seconds_text(req.duration), to_string(req.law));
     }
     duration = laws->duration;
     auto motion = sample(req, *start, q_target, *laws, duration);
@@ -394,13 +402,14 @@ kinematics::Expected<PlannedMotion> MotionPlanner::plan(const MotionRequest& req
                    "the planned motion is not finite: " + v.describe(robot_)};
     }
     if (req.duration > 0 && req.on_limit == OnLimit::reject) {
-      return Error{
-          ErrorCode::out_of_limits,
-          fmt::format("a {:.3f} s move breaks a limit: {}", req.duration, v.describe(robot_)), 0.0,
-          v.joint};
+      return Error{ErrorCode::out_of_limits,
+                   fmt::format("a {} s move breaks a limit: {}", seconds_text(req.duration),
+                               v.describe(robot_)),
+                   0.0, v.joint};
     }
     if (req.duration > 0 && stretched.empty()) {
-      stretched = fmt::format(" (stretched from {:.3f} s: {})", req.duration, v.describe(robot_));
+      stretched =
+          fmt::format(" (stretched from {} s: {})", seconds_text(req.duration), v.describe(robot_));
     }
     // From rest the laws scale exactly with the duration; from a moving
     // reference the start velocity is fixed, so step by at least 2%.

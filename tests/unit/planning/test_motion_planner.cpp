@@ -155,6 +155,13 @@ TEST_F(Arm3RPlanning, AHugeCoordinateStaysReadableInTheError) {
   ASSERT_FALSE(m);
   EXPECT_NE(m.error().message.find("1e+308"), std::string::npos) << m.error().message;
   EXPECT_LT(m.error().message.size(), 200u) << m.error().message;
+  // A huge requested duration too (it printed 309 digits).
+  r.target = {0.3, 0.2, 0.5};
+  r.duration = 1e308;
+  const auto slow = planner_.plan(r);
+  ASSERT_FALSE(slow);
+  EXPECT_NE(slow.error().message.find("duration 1e+308 s exceeds"), std::string::npos)
+      << slow.error().message;
 }
 
 TEST_F(Arm3RPlanning, PreemptionStartsFromTheMovingReferenceContinuously) {

@@ -34,6 +34,9 @@ struct LoadedProgram {
 LoadedProgram load_program(const std::filesystem::path& path, const RobotConfig& robot);
 LoadedProgram parse_program(const std::string& text, const std::string& file,
                             const RobotConfig& robot);
+// The robot a program file names (`robot: "…"`), "" when it names none;
+// ConfigError at file:line:col when it does not parse.
+std::string program_robot(const std::filesystem::path& path);
 
 // A positioning test's poses (deploy/poses/*.pbtxt), in visiting order.
 struct NamedPose {
