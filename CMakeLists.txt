@@ -25,6 +25,7 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(ArmstackHelpers)
 
 if(ARMSTACK_SANITIZE)
@@ -81,6 +82,7 @@ if(NOT ARMSTACK_PURE_ONLY)
   add_subdirectory(libs/fault_matrix)
   add_subdirectory(services)
   add_subdirectory(tools)
+  include(ArmstackPackage)
 endif()
 
 if(ARMSTACK_BUILD_TESTS)

@@ -15,8 +15,22 @@ function(armstack_add_library)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:include>)
   target_link_libraries(armstack_${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  set_target_properties(armstack_${ARG_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(armstack_${ARG_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON
+    EXPORT_NAME ${ARG_NAME})
   armstack_warnings(armstack_${ARG_NAME})
+  armstack_install_library(armstack_${ARG_NAME})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+endfunction()
+
+# A library in the installed package (armstackConfig.cmake gives it as
+# armstack::<EXPORT_NAME>).
+function(armstack_install_library target)
+  install(TARGETS ${target} EXPORT armstackTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
 # armstack_add_gtest(NAME <name> SOURCES ... DEPS ... [LABELS label] [TIMEOUT s]

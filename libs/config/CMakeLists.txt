@@ -13,9 +13,14 @@ foreach(schema robot program deployment)
   list(APPEND proto_sources ${gen_dir}/armstack/config/${schema}.pb.cc)
 endforeach()
 add_library(armstack_config_proto STATIC ${proto_sources})
-target_include_directories(armstack_config_proto PUBLIC ${gen_dir})
+target_include_directories(armstack_config_proto PUBLIC
+  $<BUILD_INTERFACE:${gen_dir}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(armstack_config_proto PUBLIC protobuf::libprotobuf)
-set_target_properties(armstack_config_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(armstack_config_proto PROPERTIES POSITION_INDEPENDENT_CODE ON
+  EXPORT_NAME config_proto)
+armstack_install_library(armstack_config_proto)
+install(DIRECTORY ${gen_dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.pb.h")
+install(DIRECTORY proto/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armstack/proto)
 
 armstack_add_library(NAME config
   SOURCES src/text_format.cpp src/robot.cpp src/program.cpp src/deployment.cpp
