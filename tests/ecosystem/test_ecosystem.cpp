@@ -14,6 +14,7 @@
 #include "armstack/log/mcap_reader.hpp"
 #include "armstack/testing/process.hpp"
 #include "armstack/testing/test_domain.hpp"
+#include "node.hpp"
 #include "replay_fixture.hpp"
 
 namespace armstack {
@@ -21,19 +22,8 @@ namespace {
 
 using namespace std::chrono_literals;
 
-std::optional<std::string> find_node() {
-  const char* path = std::getenv("PATH");
-  std::istringstream dirs(path ? path : "");
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    const std::string candidate = dir + "/node";
-    if (!dir.empty() && access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return std::nullopt;
-}
-
 TEST(Ecosystem, FoxgloveDecodersReadTheLog) {
-  const auto node = find_node();
+  const auto node = testing::find_node();
   if (!node) GTEST_SKIP() << "node is not installed (scripts/setup installs nodejs and npm)";
   const std::string scripts = ARMSTACK_ECOSYSTEM_DIR;
   ASSERT_TRUE(std::filesystem::exists(scripts + "/node_modules/@mcap/core"))

@@ -41,9 +41,12 @@ add_dependencies(test_integration_replay armstack dyntype_publisher)
 # Ecosystem check: the log read by the official MCAP reader and Foxglove's
 # OMG IDL decoder under node (tests/ecosystem; scripts/setup runs npm ci).
 armstack_add_gtest(NAME test_ecosystem
-  SOURCES ${PROJECT_SOURCE_DIR}/tests/ecosystem/test_ecosystem.cpp replay_fixture.cpp
-  DEPS armstack::test_support armstack::log armstack::dyntype nlohmann_json::nlohmann_json
-  LABELS integration TIMEOUT 120)
+  SOURCES ${PROJECT_SOURCE_DIR}/tests/ecosystem/test_ecosystem.cpp
+  ${PROJECT_SOURCE_DIR}/tests/ecosystem/test_scene.cpp replay_fixture.cpp
+  DEPS armstack::test_support armstack::log armstack::dyntype armstack::model
+  nlohmann_json::nlohmann_json
+  LABELS integration TIMEOUT 180)
+add_dependencies(test_ecosystem armstack armstack_scene)
 target_include_directories(test_ecosystem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_ecosystem PRIVATE
   ARMSTACK_ECOSYSTEM_DIR="${PROJECT_SOURCE_DIR}/tests/ecosystem")

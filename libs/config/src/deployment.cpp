@@ -9,8 +9,8 @@ namespace armstack::config {
 
 namespace {
 
-const std::set<std::string> kServices = {"planner", "ik",     "controller", "motor_driver",
-                                         "gripper", "logger", "ros2_bridge"};
+const std::set<std::string> kServices = {"planner", "ik",     "controller",  "motor_driver",
+                                         "gripper", "logger", "ros2_bridge", "scene"};
 
 std::string join(const std::vector<std::string>& items, const std::string& sep) {
   std::string out;
@@ -104,10 +104,11 @@ LoadedDeployment parse_deployment(const std::string& text, const std::filesystem
       if (!kServices.count(s)) {
         add(where, "process '" + spec.name() + "': unknown service '" + s +
                        "' (known: planner, ik, controller, motor_driver, gripper, logger, "
-                       "ros2_bridge)");
-      } else if ((s == "logger" || s == "ros2_bridge") && spec.services_size() > 1) {
+                       "ros2_bridge, scene)");
+      } else if ((s == "logger" || s == "ros2_bridge" || s == "scene") &&
+                 spec.services_size() > 1) {
         // The all-in-one host runs the control services; the recorder and
-        // the bridge have processes of their own.
+        // the views have processes of their own.
         add(where, "process '" + spec.name() + "': the " + s + " runs in a process of its own");
       } else if (s == "ros2_bridge" && p.has_security()) {
         add(where, "process '" + spec.name() +

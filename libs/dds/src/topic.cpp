@@ -42,6 +42,8 @@ const dds_topic_descriptor_t* compiled_descriptor(std::string_view type_name) {
       &geometry_msgs_msg_dds__PoseStamped__desc,
       &action_msgs_msg_dds__GoalStatusArray__desc,
       &rcl_interfaces_msg_dds__Log__desc,
+      &foxglove_FrameTransforms_desc,
+      &foxglove_SceneUpdate_desc,
   };
   for (const auto* d : kCompiled) {
     if (type_name == d->m_typename) return d;

@@ -53,7 +53,7 @@ RobotFrames arm3r_frames(const config::RobotConfig& robot) {
       revolute(joints[2].name(), p + "upper_arm", p + "forearm", {g.d2, 0, 0}, raise, 2),
       fixed(p + "tool_joint", p + "forearm", f.tool, {g.d3, 0, 0}),
   };
-  f.links = {{p + "turret", g.d1, radius_for(g.d1)},
+  f.links = {{p + "turret", g.d1, radius_for(g.d1), Eigen::Vector3d::UnitZ()},
              {p + "upper_arm", g.d2, radius_for(g.d2)},
              {p + "forearm", g.d3, radius_for(g.d3)}};
   return f;
@@ -77,11 +77,6 @@ RobotFrames five_bar_frames(const config::RobotConfig& robot) {
              {p + "link4", g.l4, radius_for(g.l4)},
              {p + "link3", g.l3, radius_for(g.l3)}};
   return f;
-}
-
-// 3R: the turret's column stands along z; every other link lies along x.
-bool vertical(const RobotFrames& frames, const LinkShape& link) {
-  return link.frame == frames.robot + "_turret";
 }
 
 std::string number(double v) {
@@ -147,7 +142,7 @@ std::string urdf(const config::RobotConfig& robot) {
       out << "/>\n";
     } else {
       // A URDF cylinder stands along its origin's z, centred there.
-      const bool up = vertical(f, *shape);
+      const bool up = shape->direction.z() > 0.5;
       const Eigen::Vector3d centre =
           (up ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX()) * (shape->length_m / 2);
       const std::string rpy = up ? "0 0 0" : "0 1.57079632679 0";

@@ -61,6 +61,9 @@ constexpr std::array kGripper{read(kGripperCommand), read(kHealth), write(kGripp
 // cover them, and a secure deployment refuses the bridge.
 constexpr std::array kRos2Bridge{read(kJointState), read(kGoalStatus), read(kHealth), write(kGoal),
                                  write(kHealth)};
+constexpr std::array kSceneService{read(kJointState),      read(kGripperState), read(kGoal),
+                                   read(kJointTrajectory), read(kHealth),       write(kTransforms),
+                                   write(kScene),          write(kHealth)};
 }  // namespace
 
 std::span<const Endpoint> endpoints_of(std::string_view service) {
@@ -70,6 +73,7 @@ std::span<const Endpoint> endpoints_of(std::string_view service) {
   if (service == "motor_driver") return kMotorDriver;
   if (service == "gripper") return kGripper;
   if (service == "ros2_bridge") return kRos2Bridge;
+  if (service == "scene") return kSceneService;
   throw std::invalid_argument("the topic table has no service '" + std::string(service) + "'");
 }
 

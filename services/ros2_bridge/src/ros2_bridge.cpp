@@ -48,13 +48,6 @@ char* text(const std::string& s) {
   return const_cast<char*>(s.c_str());
 }
 
-template <class Seq, class T>
-void view(Seq& seq, std::vector<T>& items) {
-  seq._maximum = seq._length = static_cast<uint32_t>(items.size());
-  seq._buffer = items.data();
-  seq._release = false;
-}
-
 geometry_msgs_msg_dds__TransformStamped_ stamped(const std::string& parent,
                                                  const std::string& child,
                                                  const Eigen::Isometry3d& t, int64_t ns) {
@@ -109,7 +102,7 @@ Ros2Bridge::Ros2Bridge(const runtime::ServiceContext& context, Ros2BridgeOptions
       goal_poses_(context.participant, ros2_topic(robot_.name() + "/goal_pose"), kDefault),
       goal_statuses_(context.participant, ros2_topic(robot_.name() + "/goal_status"), kLatched),
       rosout_(context.participant, ros2_topic("rosout"), kRosout),
-      published_ns_(robot_.joint_count(), 0) {
+      ticks_(robot_.joint_count(), options.rate_hz) {
   if (!(options_.rate_hz >= 0) || !std::isfinite(options_.rate_hz)) {
     throw config::ConfigError(
         "ros2_bridge: --rate must be 0 (every control tick) or a positive "
@@ -151,32 +144,15 @@ void Ros2Bridge::publish_static() {
     fixed.push_back(stamped(j.parent, j.child, transforms ? (*transforms)[i] : t, now));
   }
   tf2_msgs_msg_dds__TFMessage_ message{};
-  view(message.transforms, fixed);
+  dds::borrow(message.transforms, fixed);
   tf_static_.write(message);
 }
 
 void Ros2Bridge::publish_state() {
   const size_t n = robot_.joint_count();
-  int64_t newest = 0;
-  for (uint32_t j = 0; j < n; ++j) {
-    // A message per tick: wait until every joint has a state newer than the
-    // last one sent, and the joints of one driver all have its latest tick
-    // (its states of a tick arrive one after another).
-    if (joints_.state_time_ns(j) <= published_ns_[j]) return;
-    for (uint32_t k = 0; k < j; ++k) {
-      if (joints_.writer_of(k) == joints_.writer_of(j) &&
-          joints_.state_time_ns(k) != joints_.state_time_ns(j)) {
-        return;
-      }
-    }
-    newest = std::max(newest, joints_.state_time_ns(j));
-  }
-  if (options_.rate_hz > 0 && last_message_ns_ != 0 &&
-      newest - last_message_ns_ < static_cast<int64_t>(0.999e9 / options_.rate_hz)) {
-    return;
-  }
-  for (uint32_t j = 0; j < n; ++j) published_ns_[j] = joints_.state_time_ns(j);
-  last_message_ns_ = newest;
+  const auto tick = ticks_.next(joints_);
+  if (!tick) return;
+  const int64_t newest = *tick;
 
   std::vector<char*> names;
   std::vector<double> positions(n), velocities(n), efforts(n);
@@ -192,10 +168,10 @@ void Ros2Bridge::publish_state() {
   state.header.stamp = ros2_time(newest);
   static const std::string kNoFrame;
   state.header.frame_id = text(kNoFrame);
-  view(state.name, names);
-  view(state.position, positions);
-  view(state.velocity, velocities);
-  view(state.effort, efforts);
+  dds::borrow(state.name, names);
+  dds::borrow(state.position, positions);
+  dds::borrow(state.velocity, velocities);
+  dds::borrow(state.effort, efforts);
   joint_states_.write(state, newest);
 
   const auto transforms = model::joint_transforms(frames_, robot_, joints_.positions());
@@ -214,7 +190,7 @@ void Ros2Bridge::publish_state() {
     }
   }
   tf2_msgs_msg_dds__TFMessage_ message{};
-  view(message.transforms, moving);
+  dds::borrow(message.transforms, moving);
   tf_.write(message, newest);
 }
 
@@ -288,7 +264,7 @@ void Ros2Bridge::publish_goal_statuses() {
     list.push_back(status);
   }
   action_msgs_msg_dds__GoalStatusArray_ array{};
-  view(array.status_list, list);
+  dds::borrow(array.status_list, list);
   goal_statuses_.write(array);
 }
 

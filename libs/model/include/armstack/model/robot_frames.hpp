@@ -37,11 +37,13 @@ struct FrameJoint {
   int actuated = -1;  // index into the config's joints; -1: passive or fixed
 };
 
-// A link drawn as a cylinder along its frame's +x from the origin.
+// A link drawn as a cylinder from its frame's origin along `direction`
+// (+x: the link's axis; the 3R turret's column stands along +z).
 struct LinkShape {
   std::string frame;
   double length_m = 0;
   double radius_m = 0;
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
 };
 
 struct RobotFrames {

@@ -21,6 +21,9 @@ inline constexpr std::string_view kCancel = "cancel";
 inline constexpr std::string_view kProgram = "program";
 inline constexpr std::string_view kGripperCommand = "gripper_command";
 inline constexpr std::string_view kGripperState = "gripper_state";
+// The arm for Foxglove's 3D panel (foxglove::FrameTransforms, foxglove::SceneUpdate).
+inline constexpr std::string_view kTransforms = "transforms";
+inline constexpr std::string_view kScene = "scene";
 
 std::string name(std::string_view robot, std::string_view leaf);
 

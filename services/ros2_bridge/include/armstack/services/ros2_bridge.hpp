@@ -19,6 +19,7 @@
 #include "armstack/runtime/service.hpp"
 #include "armstack/runtime/throttled_log.hpp"
 #include "armstack/services/joint_state_cache.hpp"
+#include "armstack/services/tick_gate.hpp"
 
 namespace armstack::services {
 
@@ -70,8 +71,7 @@ class Ros2Bridge final : public runtime::Service {
   dds::Reader<geometry_msgs_msg_dds__PoseStamped_> goal_poses_;
   dds::Writer<action_msgs_msg_dds__GoalStatusArray_> goal_statuses_;
   dds::Writer<rcl_interfaces_msg_dds__Log_> rosout_;
-  std::vector<int64_t> published_ns_;  // per joint: the state in the last message
-  int64_t last_message_ns_ = 0;
+  TickGate ticks_;
   std::deque<TrackedGoal> goals_seen_;  // newest last
   runtime::ThrottledLog unassemblable_;
 };
