@@ -715,7 +715,8 @@ class PlotJob {
   }
 
   void end_effector_acceleration() {
-    const double half_window_ms = double(cart_.smoothing_samples / 2) / run_.rate_hz * 1e3;
+    const auto half_window = cart_.smoothing_samples / 2;  // samples each side of the centre
+    const double half_window_ms = double(half_window) / run_.rate_hz * 1e3;
     plot::Figure f = figure(
         "End-effector acceleration",
         "|a| of the end effector. Reference (dashed): J(q_ref) qdd_ref + J\u0307 qd_ref. Measured "

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <thread>
 
@@ -232,6 +233,35 @@ int run_services_main(int argc, char** argv, const std::string& program,
   for (auto& t : threads) t.join();
   if (signals.received() != 0) log->info("stopped by signal {}", signals.received());
   return failed.load() ? 1 : 0;
+}
+
+std::optional<std::vector<char*>> take_rate_option(int argc, char** argv,
+                                                   const std::string& program, double& rate_hz) {
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a != "--rate") {
+      if (a == "--help" || a == "-h") {
+        std::cout << program << " options: --rate HZ messages per second from the joint states "
+                  << "(default " << rate_hz << "; 0: every control tick)\n";
+      }
+      rest.push_back(argv[i]);
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::cerr << program << ": --rate needs a value: messages per second, or 0 for every "
+                << "control tick\n";
+      return std::nullopt;
+    }
+    char* end = nullptr;
+    rate_hz = std::strtod(argv[++i], &end);
+    if (end == argv[i] || *end != '\0' || !(rate_hz >= 0) || rate_hz > 1e6) {
+      std::cerr << program << ": --rate '" << argv[i]
+                << "': give messages per second from 0 (every control tick) to 1000000\n";
+      return std::nullopt;
+    }
+  }
+  return rest;
 }
 
 }  // namespace armstack::runtime

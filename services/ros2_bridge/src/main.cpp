@@ -1,43 +1,17 @@
-// armstack_ros2_bridge: the ros2_bridge service in its own process. Its own
-// option (--rate) is taken out of argv here; the rest goes to the shared
-// service host (--robot, --domain, --dds-config, ...).
-#include <cstdlib>
-#include <iostream>
-#include <string>
-#include <vector>
-
+// armstack_ros2_bridge: the ros2_bridge service in its own process. Its own option
+// (--rate) is taken out of argv here; the rest goes to the shared service
+// host (--robot, --domain, --dds-config, ...).
 #include "armstack/runtime/service_host.hpp"
 #include "armstack/services/ros2_bridge.hpp"
 
 int main(int argc, char** argv) {
   armstack::services::Ros2BridgeOptions options;
-  std::vector<char*> rest{argv[0]};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--rate") {
-      if (i + 1 >= argc) {
-        std::cerr << "armstack_ros2_bridge: --rate needs a value: messages per second, or 0 for "
-                     "every control tick\n";
-        return 2;
-      }
-      char* end = nullptr;
-      options.rate_hz = std::strtod(argv[++i], &end);
-      if (end == argv[i] || *end != '\0' || !(options.rate_hz >= 0) || options.rate_hz > 1e6) {
-        std::cerr << "armstack_ros2_bridge: --rate '" << argv[i]
-                  << "': give messages per second from 0 (every control tick) to 1000000\n";
-        return 2;
-      }
-      continue;
-    }
-    if (a == "--help" || a == "-h") {
-      std::cout << "ros2_bridge options: --rate HZ joint states and TF per second (default 100; "
-                   "0: every control tick)\n";
-    }
-    rest.push_back(argv[i]);
-  }
+  auto rest =
+      armstack::runtime::take_rate_option(argc, argv, "armstack_ros2_bridge", options.rate_hz);
+  if (!rest) return 2;
   using Context = armstack::runtime::ServiceContext;
   return armstack::runtime::run_services_main(
-      static_cast<int>(rest.size()), rest.data(), "ros2_bridge",
+      static_cast<int>(rest->size()), rest->data(), "ros2_bridge",
       {{"ros2_bridge",
         [options](const Context& c) {
           return std::make_unique<armstack::services::Ros2Bridge>(c, options);

@@ -3,6 +3,7 @@
 // signals, health publishing, one thread per service.
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,13 @@ struct ServiceEntry {
 // service failed.
 int run_services_main(int argc, char** argv, const std::string& program,
                       const std::vector<ServiceEntry>& services, bool selectable = false);
+
+// The views' own option (ros2_bridge, scene): messages per second from the
+// joint states, `--rate HZ` (0: every control tick). Takes it out of argv
+// into `rate_hz` and returns the rest (argv[0] first) for
+// run_services_main, or nullopt after printing what is wrong.
+std::optional<std::vector<char*>> take_rate_option(int argc, char** argv,
+                                                   const std::string& program, double& rate_hz);
 
 // Creates a named logger writing to stderr ("[time] [name] [level] text").
 std::shared_ptr<spdlog::logger> make_logger(const std::string& name);
