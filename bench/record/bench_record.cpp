@@ -9,7 +9,8 @@
 // the reader's. Two phases per size, each with a fresh publisher:
 //   raw       a reader with the same QoS whose listener takes with
 //             dds_takecdr, reads stamp.seq (gaps = loss) and releases
-//   recorder  a Recorder writing bench-logs/record_<size>.mcap (zstd chunks)
+//   recorder  a Recorder writing bench-logs/record_<size>_<compression>.mcap, once per
+//             chunk compression (zstd, lz4, none)
 // Rate = samples / (last - first reception); MB/s counts the serialized
 // sample; CPU % = this process's user+system time / wall time of the phase;
 // CPU per sample = this process's and the publisher's CPU time / samples
@@ -34,7 +35,7 @@
 //
 // Usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D]
 //                     [--replay-seconds S] [--replay-spin-us N,N,...]
-//                     [--replay-repeats N] [--sizes B,B,...]
+//                     [--replay-repeats N] [--sizes B,B,...] [--compressions zstd,lz4,none]
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 #include <sys/resource.h>
@@ -65,6 +66,7 @@
 #include "armstack/bench/support.hpp"
 #include "armstack/dds/entity.hpp"
 #include "armstack/log/mcap_reader.hpp"
+#include "armstack/log/mcap_writer.hpp"
 #include "armstack/recording/endpoint.hpp"
 #include "armstack/recording/recorder.hpp"
 #include "armstack/replay/replayer.hpp"
@@ -114,9 +116,19 @@ int publish(uint32_t domain, uint32_t size, double seconds) {
   dds_delete_qos(q);
   if (writer < 0) return 1;
   if (!wait_matched(writer)) return 2;
-  std::vector<uint8_t> bytes(size, 0x5a);
+  // Payloads like a sensor's: doubles of a signal that changes from sample
+  // to sample (compression gains a little, as on real data; a constant
+  // payload compressed to nothing and measured no compressor at all). 64
+  // of them, made once, written in turn.
+  constexpr int kPayloads = 64;
+  std::vector<std::vector<uint8_t>> payloads(kPayloads, std::vector<uint8_t>(size));
+  for (int k = 0; k < kPayloads; ++k) {
+    for (uint32_t b = 0; b + sizeof(double) <= size; b += sizeof(double)) {
+      const double v = std::sin(0.01 * k + 0.37 * b) * (1.0 + 1e-3 * k);
+      std::memcpy(payloads[k].data() + b, &v, sizeof v);
+    }
+  }
   armstack_bench_BenchPayload sample{};
-  sample.data._buffer = bytes.data();
   sample.data._length = size;
   sample.data._maximum = size;
   sample.data._release = false;
@@ -124,6 +136,7 @@ int publish(uint32_t domain, uint32_t size, double seconds) {
   uint64_t seq = 0;
   while (std::chrono::steady_clock::now() < end) {
     for (int i = 0; i < 64; ++i) {
+      sample.data._buffer = payloads[i % kPayloads].data();
       sample.stamp.seq = ++seq;
       sample.stamp.source_time_ns = dds_time();
       if (dds_write(writer, &sample) != DDS_RETCODE_OK) return 3;
@@ -315,10 +328,11 @@ Result run_raw(const char* self, uint32_t domain, uint32_t size, double seconds)
 }
 
 Result run_recorder(const char* self, uint32_t domain, uint32_t size, double seconds,
-                    const std::string& file) {
+                    const std::string& file, armstack::log::Compression compression) {
   armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
   armstack::recording::RecorderOptions o;
   o.output = file;
+  o.writer.compression = compression;
   o.overwrite = true;  // one scratch file, rewritten per repeat
   o.include = kTopic;
   const double cpu0 = cpu_seconds();
@@ -561,6 +575,9 @@ static int run(int argc, char** argv) {
   std::vector<long> replay_spins_us{0, 100, 300};  // 0: sleeping only, the Replayer's default
   int replay_repeats = 3;
   std::vector<uint32_t> sizes_to_run{64u, 1024u, 16384u};
+  std::vector<armstack::log::Compression> compressions{armstack::log::Compression::zstd,
+                                                       armstack::log::Compression::lz4,
+                                                       armstack::log::Compression::none};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json") {
@@ -573,6 +590,18 @@ static int run(int argc, char** argv) {
       domain_option = static_cast<uint32_t>(std::stoul(argv[++i]));
     } else if (a == "--replay-seconds" && i + 1 < argc) {
       replay_seconds = std::stod(argv[++i]);
+    } else if (a == "--compressions" && i + 1 < argc) {
+      compressions.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string item; std::getline(list, item, ',');) {
+        const auto c = armstack::log::compression_named(item);
+        if (!c) {
+          std::cerr << "bench_record: --compressions: '" << item
+                    << "' is not one of zstd, lz4, none\n";
+          return 2;
+        }
+        compressions.push_back(*c);
+      }
     } else if (a == "--sizes" && i + 1 < argc) {
       sizes_to_run.clear();
       std::stringstream list(argv[++i]);
@@ -619,13 +648,22 @@ static int run(int argc, char** argv) {
   nlohmann::ordered_json sizes = nlohmann::ordered_json::array();
   bool ok = true;
   for (uint32_t size : sizes_to_run) {
-    std::vector<Result> raws, recs;
+    // Per repeat: the raw peer, then the recorder with each compression.
+    std::vector<Result> raws;
+    std::vector<std::vector<Result>> recs(compressions.size());
     nlohmann::ordered_json runs = nlohmann::ordered_json::array();
     for (int k = 0; k < repeats; ++k) {
       raws.push_back(run_raw(argv[0], domain, size, seconds));
-      recs.push_back(run_recorder(argv[0], domain, size, seconds,
-                                  (dir / ("record_" + std::to_string(size) + ".mcap")).string()));
-      runs.push_back({{"raw", to_json(raws.back())}, {"recorder", to_json(recs.back())}});
+      nlohmann::ordered_json run_json = {{"raw", to_json(raws.back())}};
+      for (size_t c = 0; c < compressions.size(); ++c) {
+        const std::string name(armstack::log::to_string(compressions[c]));
+        recs[c].push_back(
+            run_recorder(argv[0], domain, size, seconds,
+                         (dir / ("record_" + std::to_string(size) + "_" + name + ".mcap")).string(),
+                         compressions[c]));
+        run_json["recorder_" + name] = to_json(recs[c].back());
+      }
+      runs.push_back(run_json);
     }
     // The run with the median rate of each; losses summed over all runs.
     const auto median = [](std::vector<Result> v) {
@@ -634,27 +672,34 @@ static int run(int argc, char** argv) {
       return v[v.size() / 2];
     };
     const Result raw = median(raws);
-    Result rec = median(recs);
-    rec.lost = 0;
-    for (const Result& r : recs) rec.lost += r.lost;
-    const double ratio = raw.rate() > 0 ? rec.rate() / raw.rate() : 0;
     nlohmann::ordered_json s;
     s["payload_bytes"] = size;
     s["raw"] = to_json(raw);
-    s["recorder"] = to_json(rec);
-    s["runs"] = runs;
-    s["ratio_to_raw"] = ratio;
-    s["goal_met"] = ratio >= 0.9 && rec.lost == 0;
-    ok = ok && s["goal_met"].get<bool>();
-    sizes.push_back(s);
-    if (!json) {
-      std::printf(
-          "%6u B  raw %9.0f/s %8.1f MB/s cpu %5.1f%% %.2f us/sample lost %llu | recorder %9.0f/s "
-          "%8.1f MB/s cpu %5.1f%% %.2f us/sample lost %llu | ratio %.3f\n",
-          size, raw.rate(), raw.mbps(), raw.cpu_percent, raw.cpu_us_per_sample(),
-          static_cast<unsigned long long>(raw.lost), rec.rate(), rec.mbps(), rec.cpu_percent,
-          rec.cpu_us_per_sample(), static_cast<unsigned long long>(rec.lost), ratio);
+    nlohmann::ordered_json by_compression = nlohmann::ordered_json::object();
+    for (size_t c = 0; c < compressions.size(); ++c) {
+      Result rec = median(recs[c]);
+      rec.lost = 0;
+      for (const Result& r : recs[c]) rec.lost += r.lost;
+      const double ratio = raw.rate() > 0 ? rec.rate() / raw.rate() : 0;
+      const std::string name(armstack::log::to_string(compressions[c]));
+      nlohmann::ordered_json r = to_json(rec);
+      r["ratio_to_raw"] = ratio;
+      r["goal_met"] = ratio >= 0.9 && rec.lost == 0;
+      ok = ok && r["goal_met"].get<bool>();
+      by_compression[name] = r;
+      if (!json) {
+        std::printf(
+            "%6u B  raw %9.0f/s %8.1f MB/s cpu %5.1f%% %.2f us/sample lost %llu | %-4s recorder "
+            "%9.0f/s %8.1f MB/s cpu %5.1f%% %.2f us/sample lost %llu | ratio %.3f\n",
+            size, raw.rate(), raw.mbps(), raw.cpu_percent, raw.cpu_us_per_sample(),
+            static_cast<unsigned long long>(raw.lost), name.c_str(), rec.rate(), rec.mbps(),
+            rec.cpu_percent, rec.cpu_us_per_sample(), static_cast<unsigned long long>(rec.lost),
+            ratio);
+      }
     }
+    s["recorder"] = by_compression;
+    s["runs"] = runs;
+    sizes.push_back(s);
   }
   out["sizes"] = sizes;
   out["replay_timing"] = run_replay_timing(argv[0], domain, replay_seconds, replay_spins_us,

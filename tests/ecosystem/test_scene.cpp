@@ -1,6 +1,7 @@
 // The arm in Foxglove's 3D panel, from a recording: the scene service beside
 // the per-service processes, `armstack record` of its topics and the joint
-// states during a goal, and the file opened with the official MCAP reader
+// states during a goal (lz4 chunks for arm3r, zstd for the five-bar), and
+// the file opened with the official MCAP reader
 // and decoded with Foxglove's OMG IDL decoder (tests/ecosystem/decode.mjs),
 // as Foxglove opens it. The schemas are Foxglove's by name; the transforms
 // compose to the FK of the recorded joint states; the scene holds the links
@@ -16,6 +17,7 @@
 #include <thread>
 
 #include "armstack/dds/topic.hpp"
+#include "armstack/log/mcap_reader.hpp"
 #include "armstack/model/robot_frames.hpp"
 #include "armstack/model/robot_kinematics.hpp"
 #include "armstack/testing/process.hpp"
@@ -50,6 +52,8 @@ Eigen::Isometry3d transform_of(const json& t) {
 struct Case {
   std::string robot;
   Eigen::Vector3d goal;
+  std::string
+      compression;  // of the recording's chunks: both of MCAP's, read by the official reader
 };
 
 class SceneInFoxglove : public ::testing::TestWithParam<Case> {};
@@ -178,8 +182,8 @@ TEST_P(SceneInFoxglove, RecordedTransformsAndSceneDecodeAsFoxgloveDoes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, SceneInFoxglove,
-                         ::testing::Values(Case{"arm3r", {0.4, 0.1, 0.5}},
-                                           Case{"fivebar", {0.04, 0.29, 0.0}}),
+                         ::testing::Values(Case{"arm3r", {0.4, 0.1, 0.5}, "lz4"},
+                                           Case{"fivebar", {0.04, 0.29, 0.0}, "zstd"}),
                          [](const auto& test) { return test.param.robot; });
 
 }  // namespace

@@ -44,6 +44,7 @@ Run add_record_command(CLI::App& app) {
     double duration = 0;
     double split_size_mb = 0;
     double split_duration = 0;
+    std::string compression = "lz4";
     bool quiet = false;
     bool force = false;
     SecurityOptions security;
@@ -69,6 +70,9 @@ Run add_record_command(CLI::App& app) {
       ->check(non_negative());
   app.add_option("--split-duration", o->split_duration, "start a new file every S seconds")
       ->check(non_negative());
+  app.add_option("--compression", o->compression,
+                 "chunk compression: lz4 (default: the least CPU), zstd (smaller files) or none")
+      ->check(CLI::IsMember({"lz4", "zstd", "none"}));
   app.add_flag("-q,--quiet", o->quiet, "print only the summary at exit");
   app.add_flag("--force", o->force,
                "replace the output file if it exists (a split never replaces: it numbers on)");
@@ -88,6 +92,7 @@ Run add_record_command(CLI::App& app) {
     }
     ro.include = o->topics;
     ro.exclude = o->exclude;
+    ro.writer.compression = *log::compression_named(o->compression);
     ro.split_size_bytes = static_cast<uint64_t>(o->split_size_mb * 1e6);
     ro.split_duration = std::chrono::nanoseconds(static_cast<int64_t>(o->split_duration * 1e9));
     ro.info["command_line"] = own_command_line();

@@ -1,5 +1,6 @@
 #include "chunk.hpp"
 
+#include <lz4frame.h>
 #include <zstd.h>
 
 #include "armstack/log/crc32.hpp"
@@ -11,6 +12,9 @@ namespace {
 // block of at most 128 KiB, so it cannot expand more than 32768x. A larger
 // claim is corruption, caught before allocating for it.
 constexpr std::uint64_t kMaxZstdRatio = 32768;
+// An LZ4 sequence of one token byte expands to at most 255 bytes + the
+// length bytes; frames add headers, so 255x bounds any real frame.
+constexpr std::uint64_t kMaxLz4Ratio = 255;
 
 struct DCtxDeleter {
   void operator()(ZSTD_DCtx* c) const { ZSTD_freeDCtx(c); }
@@ -87,6 +91,98 @@ std::span<const std::byte> ZstdCompressor::compress(std::span<const std::byte> i
   return std::span<const std::byte>(out).first(n);
 }
 
+Lz4Compressor::Lz4Compressor() : ctx_(nullptr) {
+  LZ4F_cctx* ctx = nullptr;
+  if (LZ4F_isError(LZ4F_createCompressionContext(&ctx, LZ4F_VERSION)) != 0U) {
+    throw LogError(ErrorKind::io, "LZ4F_createCompressionContext failed (out of memory)");
+  }
+  ctx_ = ctx;
+}
+
+Lz4Compressor::~Lz4Compressor() {
+  LZ4F_freeCompressionContext(static_cast<LZ4F_cctx*>(ctx_));
+}
+
+std::span<const std::byte> Lz4Compressor::compress(std::span<const std::byte> in, Bytes& out) {
+  LZ4F_preferences_t prefs{};
+  prefs.frameInfo.contentSize = in.size();  // readers size their buffer from it
+  prefs.frameInfo.blockMode = LZ4F_blockIndependent;
+  prefs.compressionLevel = 0;  // the fast compressor
+  const std::size_t bound = LZ4F_compressFrameBound(in.size(), &prefs);
+  if (out.size() < bound) out.resize(bound);  // grown, never shrunk (see zstd)
+  auto* ctx = static_cast<LZ4F_cctx*>(ctx_);
+  std::size_t n = LZ4F_compressBegin(ctx, out.data(), out.size(), &prefs);
+  std::size_t total = n;
+  if (LZ4F_isError(n) == 0U) {
+    n = LZ4F_compressUpdate(ctx, out.data() + total, out.size() - total, in.data(), in.size(),
+                            nullptr);
+    total += n;
+  }
+  if (LZ4F_isError(n) == 0U) {
+    n = LZ4F_compressEnd(ctx, out.data() + total, out.size() - total, nullptr);
+    total += n;
+  }
+  if (LZ4F_isError(n) != 0U) {
+    throw LogError(ErrorKind::io, std::string("lz4 compression failed: ") + LZ4F_getErrorName(n));
+  }
+  return std::span<const std::byte>(out).first(total);
+}
+
+namespace {
+
+struct Lz4DCtxDeleter {
+  void operator()(LZ4F_dctx* c) const { LZ4F_freeDecompressionContext(c); }
+};
+
+LZ4F_dctx* thread_lz4_dctx() {
+  thread_local std::unique_ptr<LZ4F_dctx, Lz4DCtxDeleter> ctx{[] {
+    LZ4F_dctx* c = nullptr;
+    return LZ4F_isError(LZ4F_createDecompressionContext(&c, LZ4F_VERSION)) != 0U ? nullptr : c;
+  }()};
+  if (!ctx) throw LogError(ErrorKind::io, "LZ4F_createDecompressionContext failed (out of memory)");
+  return ctx.get();
+}
+
+// The chunk's lz4 frames into `out` (sized to uncompressed_size): every byte
+// of input consumed, exactly `out.size()` bytes produced.
+void decode_lz4(const ChunkRecord& chunk, std::uint64_t chunk_offset, const std::string& name,
+                Bytes& out) {
+  LZ4F_dctx* ctx = thread_lz4_dctx();
+  LZ4F_resetDecompressionContext(ctx);
+  const auto* src = chunk.records.data();
+  std::size_t src_left = chunk.records.size();
+  std::size_t produced = 0;
+  while (src_left > 0) {
+    std::size_t dst_size = out.size() - produced;
+    std::size_t src_size = src_left;
+    const std::size_t hint =
+        LZ4F_decompress(ctx, out.data() + produced, &dst_size, src, &src_size, nullptr);
+    if (LZ4F_isError(hint) != 0U) {
+      fail_at(ErrorKind::malformed, name, chunk_offset,
+              std::string("lz4 decompression of the chunk failed: ") + LZ4F_getErrorName(hint));
+    }
+    produced += dst_size;
+    src += src_size;
+    src_left -= src_size;
+    if (src_size == 0 && dst_size == 0) {
+      fail_at(ErrorKind::malformed, name, chunk_offset,
+              "lz4 frames hold more than the chunk's uncompressed_size " +
+                  std::to_string(out.size()) + " bytes");
+    }
+    if (src_left == 0 && hint != 0) {
+      fail_at(ErrorKind::malformed, name, chunk_offset,
+              "the chunk's lz4 frame is cut short after " + std::to_string(produced) + " bytes");
+    }
+  }
+  if (produced != out.size()) {
+    fail_at(ErrorKind::malformed, name, chunk_offset,
+            "lz4 chunk decompressed to " + std::to_string(produced) +
+                " bytes, uncompressed_size says " + std::to_string(out.size()));
+  }
+}
+
+}  // namespace
+
 void decode_chunk(const ChunkRecord& chunk, std::uint64_t chunk_offset, const std::string& name,
                   std::uint64_t max_chunk_size, bool check_crc, Bytes& out) {
   const std::uint64_t usize = chunk.uncompressed_size;
@@ -133,10 +229,23 @@ void decode_chunk(const ChunkRecord& chunk, std::uint64_t chunk_offset, const st
               "zstd chunk decompressed to " + std::to_string(n) +
                   " bytes, uncompressed_size says " + std::to_string(usize));
     }
+  } else if (chunk.compression == "lz4") {
+    if (usize > max_chunk_size) {
+      fail_at(ErrorKind::unsupported, name, chunk_offset,
+              "chunk uncompressed_size " + std::to_string(usize) + " exceeds the reader limit " +
+                  std::to_string(max_chunk_size) + " (ReaderOptions::max_chunk_size)");
+    }
+    if (usize / kMaxLz4Ratio > csize) {
+      fail_at(ErrorKind::malformed, name, chunk_offset,
+              "chunk uncompressed_size " + std::to_string(usize) + " is impossible for " +
+                  std::to_string(csize) + " lz4 bytes (lz4 expands at most 255x)");
+    }
+    out.resize(static_cast<std::size_t>(usize));
+    decode_lz4(chunk, chunk_offset, name, out);
   } else {
     fail_at(ErrorKind::unsupported, name, chunk_offset,
             "chunk compression '" + chunk.compression +
-                "' is not supported (this library decodes 'zstd' and '' = uncompressed)");
+                "' is not supported (this library decodes 'zstd', 'lz4' and '' = uncompressed)");
   }
   if (check_crc && chunk.uncompressed_crc != 0) {
     const std::uint32_t crc = crc32(out);

@@ -1,5 +1,5 @@
 #pragma once
-// Chunk decoding, the walk over the records inside a chunk, zstd compression
+// Chunk decoding, the walk over the records inside a chunk, zstd and lz4 compression
 // and error formatting shared by the reader, verify and recover. Internal to
 // armstack::log.
 
@@ -32,6 +32,19 @@ class ZstdCompressor {
   ZstdCompressor& operator=(const ZstdCompressor&) = delete;
   // Compresses into `out` (reused as the buffer) and returns the frame in it.
   std::span<const std::byte> compress(std::span<const std::byte> in, int level, Bytes& out);
+
+ private:
+  void* ctx_;
+};
+
+// LZ4 frame format (MCAP's "lz4"), with the content size in the frame.
+class Lz4Compressor {
+ public:
+  Lz4Compressor();
+  ~Lz4Compressor();
+  Lz4Compressor(const Lz4Compressor&) = delete;
+  Lz4Compressor& operator=(const Lz4Compressor&) = delete;
+  std::span<const std::byte> compress(std::span<const std::byte> in, Bytes& out);
 
  private:
   void* ctx_;

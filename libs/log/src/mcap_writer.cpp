@@ -25,6 +25,7 @@ struct McapWriter::Impl {
   WriterOptions options;
   std::unique_ptr<detail::FileWriter> file;
   std::unique_ptr<detail::ZstdCompressor> zstd;
+  std::unique_ptr<detail::Lz4Compressor> lz4;
   std::string failure;  // non-empty once a write failed
 
   std::map<std::uint16_t, Schema> schemas;
@@ -85,6 +86,11 @@ struct McapWriter::Impl {
     file->note_channel(channel);
   }
 
+  void make_compressor() {
+    if (options.compression == Compression::zstd) zstd = std::make_unique<detail::ZstdCompressor>();
+    if (options.compression == Compression::lz4) lz4 = std::make_unique<detail::Lz4Compressor>();
+  }
+
   void flush() {
     if (chunk.empty()) return;
     detail::ChunkRecord k;
@@ -95,6 +101,9 @@ struct McapWriter::Impl {
     if (options.compression == Compression::zstd) {
       k.records = zstd->compress(chunk, options.zstd_level, compressed);
       k.compression = "zstd";
+    } else if (options.compression == Compression::lz4) {
+      k.records = lz4->compress(chunk, compressed);
+      k.compression = "lz4";
     } else {
       k.records = chunk;
     }
@@ -146,6 +155,25 @@ McapWriter& McapWriter::operator=(McapWriter&& other) noexcept {
   return *this;
 }
 
+std::string_view to_string(Compression compression) {
+  switch (compression) {
+    case Compression::none:
+      return "none";
+    case Compression::zstd:
+      return "zstd";
+    case Compression::lz4:
+      return "lz4";
+  }
+  return "none";
+}
+
+std::optional<Compression> compression_named(std::string_view name) {
+  for (const auto c : {Compression::none, Compression::zstd, Compression::lz4}) {
+    if (name == to_string(c)) return c;
+  }
+  return std::nullopt;
+}
+
 namespace {
 
 void validate_options(const WriterOptions& o, const std::string& path) {
@@ -164,9 +192,7 @@ void McapWriter::open(const std::string& path, const WriterOptions& options) {
   *impl_ = Impl{};
   impl_->path = path;
   impl_->options = options;
-  if (options.compression == Compression::zstd) {
-    impl_->zstd = std::make_unique<detail::ZstdCompressor>();
-  }
+  impl_->make_compressor();
   auto file = std::make_unique<detail::FileWriter>(std::move(sink));
   file->write_header({options.profile, options.library});
   impl_->file = std::move(file);
@@ -179,9 +205,7 @@ void McapWriter::open_memory(std::vector<std::byte>& out, const WriterOptions& o
   *impl_ = Impl{};
   impl_->path = "<memory>";
   impl_->options = options;
-  if (options.compression == Compression::zstd) {
-    impl_->zstd = std::make_unique<detail::ZstdCompressor>();
-  }
+  impl_->make_compressor();
   auto file = std::make_unique<detail::FileWriter>(detail::make_memory_sink(out));
   file->write_header({options.profile, options.library});
   impl_->file = std::move(file);

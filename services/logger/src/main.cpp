@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "armstack/log/mcap_writer.hpp"
 #include "armstack/runtime/service_host.hpp"
 #include "armstack/services/logger.hpp"
 
@@ -29,6 +30,13 @@ int main(int argc, char** argv) {
         options.topics = value("--topics");
       } else if (a == "--exclude") {
         options.exclude = value("--exclude");
+      } else if (a == "--compression") {
+        options.compression = value("--compression");
+        if (!armstack::log::compression_named(options.compression)) {
+          std::cerr << "armstack_logger: --compression '" << options.compression
+                    << "': give lz4, zstd or none\n";
+          return 2;
+        }
       } else if (a == "--split-size") {
         options.split_size_mb = std::stod(value("--split-size"));
       } else if (a == "--split-duration") {
@@ -43,7 +51,7 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       std::cout << "logger options: --record-dir DIR (default $ARMSTACK_RECORD_DIR or .), "
                    "--topics RE (default <robot>/.*), --exclude RE, --split-size MB, "
-                   "--split-duration S\n";
+                   "--split-duration S, --compression lz4|zstd|none (default lz4)\n";
     }
   }
   using Context = armstack::runtime::ServiceContext;

@@ -295,7 +295,7 @@ TEST(LogMcapCorruption, UnknownCompressionIsUnsupportedNotACrash) {
   k.u64(0);
   k.u64(10);
   k.u32(0);
-  k.str("lz4");
+  k.str("bz2");  // a compression MCAP names that this reader does not decode
   k.u64(4);
   k.u32(0x12345678);
   f.record(0x06, k);
@@ -313,7 +313,7 @@ TEST(LogMcapCorruption, UnknownCompressionIsUnsupportedNotACrash) {
   const std::string what = open_and_verify(f.b, &kind, &offset);
   EXPECT_EQ(kind, ErrorKind::unsupported) << what;
   EXPECT_EQ(offset, chunk_offset) << what;
-  EXPECT_TRUE(contains(what, "'lz4'")) << what;
+  EXPECT_TRUE(contains(what, "'bz2'")) << what;
 
   Bytes out;
   const RecoverReport rep = recover_buffer(f.b, out);

@@ -66,7 +66,7 @@ TEST_P(LogMcapRoundTrip, ManyMessagesSeveralChunksReadBackExactly) {
   EXPECT_GT(ws.chunks, 20u);
   EXPECT_EQ(ws.buffered_bytes, 0u);
   EXPECT_EQ(ws.bytes_written, std::filesystem::file_size(path));
-  if (GetParam() == Compression::zstd) {
+  if (GetParam() != Compression::none) {
     EXPECT_LT(ws.compressed_bytes, ws.uncompressed_bytes);
   } else {
     EXPECT_EQ(ws.compressed_bytes, ws.uncompressed_bytes);
@@ -108,7 +108,7 @@ TEST_P(LogMcapRoundTrip, ManyMessagesSeveralChunksReadBackExactly) {
   std::uint64_t compressed = 0;
   std::uint64_t uncompressed = 0;
   for (const ChunkIndex& c : r.chunk_indexes()) {
-    EXPECT_EQ(c.compression, GetParam() == Compression::zstd ? "zstd" : "");
+    EXPECT_EQ(c.compression, GetParam() == Compression::none ? "" : to_string(GetParam()));
     EXPECT_LE(c.message_start_time, c.message_end_time);
     EXPECT_FALSE(c.message_index_offsets.empty());
     compressed += c.compressed_size;
@@ -170,11 +170,37 @@ TEST_P(LogMcapRoundTrip, MetadataRecordsRoundTrip) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Compression, LogMcapRoundTrip,
-                         ::testing::Values(Compression::zstd, Compression::none),
-                         [](const auto& p) {
-                           return p.param == Compression::zstd ? std::string("Zstd")
-                                                               : std::string("Uncompressed");
-                         });
+                         ::testing::Values(Compression::zstd, Compression::lz4, Compression::none),
+                         [](const auto& p) { return std::string(to_string(p.param)); });
+
+// A damaged lz4 chunk is refused with the chunk named, never decoded wrong.
+TEST(LogMcapReader, DamagedLz4ChunkIsRefused) {
+  Bytes file;
+  McapWriter w;
+  WriterOptions o;
+  o.compression = Compression::lz4;
+  w.open_memory(file, o);
+  write_recording(w, 200);
+  w.close();
+  const auto verify = [](const Bytes& bytes) {
+    McapReader r;
+    r.open_memory(bytes);
+    return r.verify();
+  };
+  EXPECT_NO_THROW(verify(file));
+  // The lz4 frame's magic number (04 22 4D 18) starts each chunk's records.
+  const std::array<std::byte, 4> magic{std::byte{0x04}, std::byte{0x22}, std::byte{0x4D},
+                                       std::byte{0x18}};
+  const auto at = std::search(file.begin(), file.end(), magic.begin(), magic.end());
+  ASSERT_NE(at, file.end());
+  for (auto it = at + 16; it != at + 64 && it != file.end(); ++it) *it = ~*it;
+  try {
+    verify(file);
+    ADD_FAILURE() << "a damaged lz4 chunk verified";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("chunk"), std::string::npos) << e.what();
+  }
+}
 
 TEST(LogMcapWriter, EmptyFileIsValid) {
   Bytes file;

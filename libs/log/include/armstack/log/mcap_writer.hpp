@@ -1,5 +1,5 @@
 #pragma once
-// McapWriter: writes an MCAP file with zstd (or uncompressed) chunks, a
+// McapWriter: writes an MCAP file with zstd, lz4 (or uncompressed) chunks, a
 // message index after every chunk and a full summary section (schemas,
 // channels, statistics, metadata index, chunk indexes, summary offsets).
 //
@@ -27,6 +27,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -36,7 +37,13 @@
 
 namespace armstack::log {
 
-enum class Compression { none, zstd };
+// Chunk compression: MCAP's standard "zstd", "lz4" (the LZ4 frame format)
+// or none. LZ4 costs far less CPU per byte and compresses less.
+enum class Compression { none, zstd, lz4 };
+// "none", "zstd", "lz4" (as a command line spells them; the file says "" for none).
+std::string_view to_string(Compression compression);
+// The compression a name spells, or nullopt.
+std::optional<Compression> compression_named(std::string_view name);
 
 // "armstack <project version>", the default Header.library.
 std::string default_library();
@@ -45,7 +52,10 @@ struct WriterOptions {
   // A chunk is finished once its uncompressed records reach this size. A
   // message larger than this gets a chunk of its own.
   std::uint64_t chunk_size = std::uint64_t{1} << 20;  // 1 MiB
-  Compression compression = Compression::zstd;
+  // lz4 by measurement (bench_record, README "bench/record"): at 16 KiB
+  // samples the recorder kept up at 0.65 of a raw reader with lz4 and 0.48
+  // with zstd; at 64 B and 1 KiB all three are within noise of each other.
+  Compression compression = Compression::lz4;
   int zstd_level = 1;   // 1 (fast) .. 19; negative levels are zstd's "fast" modes
   std::string profile;  // Header.profile; "" = no well-known profile
   std::string library = default_library();

@@ -14,6 +14,7 @@ struct LoggerOptions {
   std::string exclude;
   double split_size_mb = 0;
   double split_duration_s = 0;
+  std::string compression = "lz4";  // lz4, zstd or none (log::compression_named)
 };
 
 class Logger : public runtime::Service {
