@@ -9,7 +9,7 @@
 //                [--read-armstack] [--read-ros2]
 //                [--goal ID,X,Y,Z,DURATION,AT]... [--goal-readers N]
 //                [--cancel ID --cancel-at S]
-//                [--pose FRAME,X,Y,Z]...
+//                [--pose FRAME,X,Y,Z]... [--until-succeeded]
 //
 // Each sample read is a line {"topic": …, fields…}; at the end one line per
 // endpoint {"endpoint": topic, "type": …, "matched": n, "incompatible_qos": n}.
@@ -54,6 +54,7 @@ struct Options {
   double cancel_at = -1;
   std::vector<std::string> poses;  // FRAME,X,Y,Z
   int goal_readers = 1;            // readers of the goal topic to wait for (a recorder too)
+  bool until_succeeded = false;    // run on until a goal status array lists a succeeded goal
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -251,7 +252,8 @@ void read_armstack(Peer& peer, const std::string& robot) {
       });
 }
 
-void read_ros2(Peer& peer, const std::string& robot) {
+// `succeeded`: set once a goal status array lists a succeeded goal.
+void read_ros2(Peer& peer, const std::string& robot, bool& succeeded) {
   using namespace sensor_msgs::msg::dds_;
   using namespace tf2_msgs::msg::dds_;
   const std::string states = "rt/" + robot + "/joint_states";
@@ -281,7 +283,8 @@ void read_ros2(Peer& peer, const std::string& robot) {
   const std::string status = "rt/" + robot + "/goal_status";
   peer.read<action_msgs::msg::dds_::GoalStatusArray_PubSubType,
             action_msgs::msg::dds_::GoalStatusArray_>(
-      status, reader_qos(true, 1), [status](const action_msgs::msg::dds_::GoalStatusArray_& a) {
+      status, reader_qos(true, 1),
+      [status, &succeeded](const action_msgs::msg::dds_::GoalStatusArray_& a) {
         json list = json::array();
         for (const auto& g : a.status_list()) {
           uint64_t id = 0;
@@ -290,6 +293,9 @@ void read_ros2(Peer& peer, const std::string& robot) {
                           {"uuid", g.goal_info().goal_id().uuid()},
                           {"stamp_ns", ns_of(g.goal_info().stamp())},
                           {"status", g.status()}});
+          if (g.status() == action_msgs::msg::dds_::GoalStatus_Constants::STATUS_SUCCEEDED) {
+            succeeded = true;
+          }
         }
         say({{"topic", status}, {"status_list", list}});
       });
@@ -302,7 +308,8 @@ void read_ros2(Peer& peer, const std::string& robot) {
 int run(const Options& o) {
   Peer peer(o);
   if (o.read_armstack) read_armstack(peer, o.robot);
-  if (o.read_ros2) read_ros2(peer, o.robot);
+  bool succeeded = false;
+  if (o.read_ros2) read_ros2(peer, o.robot, succeeded);
   dds::DataWriter* goals = nullptr;
   dds::DataWriter* cancels = nullptr;
   dds::DataWriter* poses = nullptr;
@@ -373,7 +380,9 @@ int run(const Options& o) {
   }
   bool cancelled = false;
   size_t next_goal = 0;
-  while (elapsed() < o.seconds) {
+  // At least --seconds; with --until-succeeded also until a goal status array
+  // lists a succeeded goal (at most 60 s), however slow the host.
+  while (elapsed() < o.seconds || (o.until_succeeded && !succeeded && elapsed() < 60)) {
     peer.poll();
     if (next_goal < pending.size() && elapsed() >= pending[next_goal].at) {
       auto& goal = pending[next_goal++].goal;
@@ -423,6 +432,8 @@ int main(int argc, char** argv) {
         o.cancel_id = std::stoull(value());
       } else if (a == "--cancel-at") {
         o.cancel_at = std::stod(value());
+      } else if (a == "--until-succeeded") {
+        o.until_succeeded = true;
       } else if (a == "--goal-readers") {
         o.goal_readers = std::stoi(value());
       } else if (a == "--pose") {

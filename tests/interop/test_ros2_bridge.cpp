@@ -121,7 +121,7 @@ class Ros2Bridge : public ::testing::Test {
                                      "--seconds",
                                      std::to_string(seconds)};
     for (const auto& p : poses) argv.insert(argv.end(), {"--pose", p});
-    const auto r = testing::run_command(argv, {}, 60s);
+    const auto r = testing::run_command(argv, {}, 90s);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     peer_output_ = r.out;
     return parse(r.out);
