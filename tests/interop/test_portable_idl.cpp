@@ -30,8 +30,8 @@ TEST(PortableIdl, FastddsgenCompilesIt) {
   }
   char pattern[] = "/tmp/armstack-fastddsgen-XXXXXX";
   const fs::path out = ::mkdtemp(pattern);
-  const auto r = testing::run_command({"/usr/bin/fastddsgen", "-replace", "-d", out.string(),
-                                       testing::source_path("idl/armstack.idl")},
+  const auto r = testing::run_command({"/usr/bin/fastddsgen", "-replace", "-t", out.string(), "-d",
+                                       out.string(), testing::source_path("idl/armstack.idl")},
                                       {}, 120s);
   const bool generated =
       fs::exists(out / "armstack.h") && fs::exists(out / "armstackPubSubTypes.h");
