@@ -141,13 +141,19 @@ class Peer {
     return w;
   }
 
-  // Waits until `w` has `readers` matched readers (at most `timeout`).
+  // Waits until `w` has `readers` matched readers (at most `timeout`), then
+  // 2 s more: a remote reader takes samples only once it has matched this
+  // writer in turn, which a loaded host delays, and a volatile writer's
+  // sample sent before that is dropped there.
   static bool wait_matched(dds::DataWriter* w, std::chrono::milliseconds timeout, int readers = 1) {
     const auto deadline = Clock::now() + timeout;
     dds::PublicationMatchedStatus status;
     while (Clock::now() < deadline) {
       w->get_publication_matched_status(status);
-      if (status.current_count >= readers) return true;
+      if (status.current_count >= readers) {
+        std::this_thread::sleep_for(std::chrono::seconds(2));
+        return true;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     return false;
@@ -321,7 +327,7 @@ int run(const Options& o) {
     poses = peer.writer<geometry_msgs::msg::dds_::PoseStamped_PubSubType>(
         "rt/" + o.robot + "/goal_pose", writer_qos(10));
   }
-  const auto start = Clock::now();
+  auto start = Clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   uint64_t seq = 0;
   const auto stamp = [&](armstack::SampleStamp& s) {
@@ -340,6 +346,7 @@ int run(const Options& o) {
     double at;
   };
   std::vector<PendingGoal> pending;
+  start = Clock::now();  // goal and cancel times count from here, once the goal readers match
   for (const auto& g : o.goals) {
     const auto f = split(g);
     if (f.size() != 6) throw std::invalid_argument("--goal ID,X,Y,Z,DURATION,AT");

@@ -153,7 +153,7 @@ TEST(FastDds, ReadsStatesAndStatusesSendsGoalAndCancelAndIsRecorded) {
   ASSERT_EQ(goals.exit_code, 0) << goals.err;
   const auto decoded = testing::json_lines(goals.out);
   ASSERT_EQ(decoded.size(), 2u) << goals.out;
-  EXPECT_EQ(decoded[0].dump().find("7001") != std::string::npos, true) << goals.out;
+  EXPECT_NE(decoded[0].dump().find("7001"), std::string::npos) << goals.out;
   EXPECT_NE(goals.out.find("0.45"), std::string::npos) << goals.out;
   EXPECT_NE(goals.out.find("7002"), std::string::npos) << goals.out;
   EXPECT_EQ(chain.stop(), "");

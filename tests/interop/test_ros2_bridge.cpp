@@ -119,7 +119,8 @@ class Ros2Bridge : public ::testing::Test {
                                      robot_.name(),
                                      "--read-ros2",
                                      "--seconds",
-                                     std::to_string(seconds)};
+                                     std::to_string(seconds),
+                                     "--until-succeeded"};
     for (const auto& p : poses) argv.insert(argv.end(), {"--pose", p});
     const auto r = testing::run_command(argv, {}, 90s);
     EXPECT_EQ(r.exit_code, 0) << r.err;

@@ -131,17 +131,13 @@ void Ros2Bridge::publish_static() {
   std_msgs_msg_dds__String_ s{};
   s.data = text(description);
   description_.write(s);
-  // Fixed joints do not move: their transforms at any configuration.
-  const auto transforms =
-      model::joint_transforms(frames_, robot_, config::initial_positions(robot_));
+  // A fixed joint's transform is its origin, whatever the configuration.
   std::vector<geometry_msgs_msg_dds__TransformStamped_> fixed;
   const int64_t now = dds_time();
-  for (size_t i = 0; i < frames_.joints.size(); ++i) {
-    const auto& j = frames_.joints[i];
+  for (const auto& j : frames_.joints) {
     if (j.kind != model::JointKind::fixed) continue;
-    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    t.translate(j.origin);
-    fixed.push_back(stamped(j.parent, j.child, transforms ? (*transforms)[i] : t, now));
+    fixed.push_back(
+        stamped(j.parent, j.child, Eigen::Isometry3d(Eigen::Translation3d(j.origin)), now));
   }
   tf2_msgs_msg_dds__TFMessage_ message{};
   dds::borrow(message.transforms, fixed);
