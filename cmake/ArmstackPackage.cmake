@@ -7,6 +7,7 @@ include(CMakePackageConfigHelpers)
 
 install(TARGETS armstack armstack_planner armstack_ik armstack_controller armstack_motor_driver
   armstack_gripper armstack_allinone armstack_logger armstack_ros2_bridge armstack_scene
+  armstack_foxglove
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/deploy/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armstack/deploy
   PATTERN "keystore" EXCLUDE)

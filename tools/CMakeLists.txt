@@ -5,4 +5,6 @@ add_executable(armstack armstack/main.cpp armstack/planner_commands.cpp armstack
 target_link_libraries(armstack PRIVATE armstack::service_common CLI11::CLI11 armstack::plot armstack::model armstack::recording armstack::replay armstack::launch
   nlohmann_json::nlohmann_json)
 armstack_warnings(armstack)
-target_sources(armstack PRIVATE armstack/accuracy_command.cpp armstack/security_command.cpp)
+target_sources(armstack PRIVATE armstack/accuracy_command.cpp armstack/security_command.cpp
+  armstack/foxglove_command.cpp)
+target_link_libraries(armstack PRIVATE armstack::service_foxglove)

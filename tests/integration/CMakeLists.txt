@@ -39,14 +39,16 @@ armstack_add_gtest(NAME test_integration_replay SOURCES test_replay.cpp replay_f
 add_dependencies(test_integration_replay armstack dyntype_publisher)
 
 # Ecosystem check: the log read by the official MCAP reader and Foxglove's
-# OMG IDL decoder under node (tests/ecosystem; scripts/setup runs npm ci).
+# OMG IDL decoder under node, and the live view by Foxglove's WebSocket
+# client (tests/ecosystem; scripts/setup runs npm ci).
 armstack_add_gtest(NAME test_ecosystem
   SOURCES ${PROJECT_SOURCE_DIR}/tests/ecosystem/test_ecosystem.cpp
-  ${PROJECT_SOURCE_DIR}/tests/ecosystem/test_scene.cpp replay_fixture.cpp
+  ${PROJECT_SOURCE_DIR}/tests/ecosystem/test_scene.cpp
+  ${PROJECT_SOURCE_DIR}/tests/ecosystem/test_foxglove.cpp replay_fixture.cpp
   DEPS armstack::test_support armstack::log armstack::dyntype armstack::model
   nlohmann_json::nlohmann_json
   LABELS integration TIMEOUT 180)
-add_dependencies(test_ecosystem armstack armstack_scene)
+add_dependencies(test_ecosystem armstack armstack_scene armstack_foxglove)
 target_include_directories(test_ecosystem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_ecosystem PRIVATE
   ARMSTACK_ECOSYSTEM_DIR="${PROJECT_SOURCE_DIR}/tests/ecosystem")

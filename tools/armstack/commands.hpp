@@ -33,5 +33,6 @@ Run add_replay_command(CLI::App& app);
 Run add_topic_command(CLI::App& app);
 Run add_accuracy_command(CLI::App& app);
 Run add_security_command(CLI::App& app);
+Run add_foxglove_command(CLI::App& app);
 
 }  // namespace armstack::cli

@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   add("replay", "republish a recorded MCAP log on DDS with its timing",
       armstack::cli::add_replay_command);
   add("topic", "live topics: list, echo, hz", armstack::cli::add_topic_command);
+  add("foxglove", "every topic live in Foxglove (a Foxglove WebSocket server)",
+      armstack::cli::add_foxglove_command);
   add("accuracy", "ISO 9283 positioning test (AP, RP)", armstack::cli::add_accuracy_command);
   add("security", "DDS-Security keystores: init, check, config",
       armstack::cli::add_security_command);

@@ -9,8 +9,9 @@ namespace armstack::config {
 
 namespace {
 
-const std::set<std::string> kServices = {"planner", "ik",     "controller",  "motor_driver",
-                                         "gripper", "logger", "ros2_bridge", "scene"};
+const std::set<std::string> kServices = {"planner",      "ik",      "controller",
+                                         "motor_driver", "gripper", "logger",
+                                         "ros2_bridge",  "scene",   "foxglove"};
 
 std::string join(const std::vector<std::string>& items, const std::string& sep) {
   std::string out;
@@ -104,8 +105,8 @@ LoadedDeployment parse_deployment(const std::string& text, const std::filesystem
       if (!kServices.count(s)) {
         add(where, "process '" + spec.name() + "': unknown service '" + s +
                        "' (known: planner, ik, controller, motor_driver, gripper, logger, "
-                       "ros2_bridge, scene)");
-      } else if ((s == "logger" || s == "ros2_bridge" || s == "scene") &&
+                       "ros2_bridge, scene, foxglove)");
+      } else if ((s == "logger" || s == "ros2_bridge" || s == "scene" || s == "foxglove") &&
                  spec.services_size() > 1) {
         // The all-in-one host runs the control services; the recorder and
         // the views have processes of their own.

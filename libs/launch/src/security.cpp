@@ -55,6 +55,16 @@ Grant process_grant(const config::PlannedProcess& p, const config::LoadedDeploym
                                 "' runs the ros2_bridge, which speaks ROS 2's plain topics: DDS "
                                 "Security would refuse them; run it without --security");
     }
+    if (service == "foxglove") {
+      // The live view reads everything and, for its clients, sends what the
+      // operator may: goals, programs, cancels (its port is loopback's
+      // unless the deployment asks for another address).
+      subscribe.add("*", kEveryPartition);
+      for (const auto leaf : {topics::kGoal, topics::kProgram, topics::kCancel, topics::kHealth}) {
+        publish.add(topics::name(p.robot_name, leaf));
+      }
+      continue;
+    }
     if (service == "logger") {  // a recorder as a service
       subscribe.add("*", kEveryPartition);
       publish.add(topics::name(p.robot_name, topics::kHealth));

@@ -5,10 +5,26 @@
 #include <stdexcept>
 
 #include "armstack/dds/qos.hpp"
+#include "armstack/dds/topic.hpp"
 #include "armstack/dyntype/cdr.hpp"
 #include "armstack/dyntype/error.hpp"
+#include "armstack/dyntype/typeobject.hpp"
 
 namespace armstack::recording {
+
+namespace {
+std::string to_hex(const unsigned char* data, uint32_t size) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string out;
+  if (data == nullptr) return out;
+  out.reserve(size_t{2} * size);
+  for (uint32_t i = 0; i < size; ++i) {
+    out += kDigits[data[i] >> 4];
+    out += kDigits[data[i] & 0xf];
+  }
+  return out;
+}
+}  // namespace
 
 WriterQos writer_qos_from(const dds_qos_t* qos) {
   WriterQos w;
@@ -171,6 +187,62 @@ std::string guid_hex(const dds_guid_t& guid) {
     s += digits[b & 15];
   }
   return s;
+}
+
+DiscoveredType create_topic_for(dds_entity_t pp, dds_builtintopic_endpoint_t& ep,
+                                std::chrono::milliseconds timeout, bool compiled_fallback) {
+  const std::string name = ep.topic_name != nullptr ? ep.topic_name : "";
+  const dds_typeinfo_t* type_info = nullptr;
+  (void)dds_builtintopic_get_endpoint_type_info(&ep, &type_info);
+  DiscoveredType out;
+  const dds_topic_descriptor_t* compiled =
+      ep.type_name != nullptr ? dds::compiled_descriptor(ep.type_name) : nullptr;
+  const dds_topic_descriptor_t* fallback = compiled_fallback ? compiled : nullptr;
+  dds_topic_descriptor_t* desc = nullptr;
+  if (type_info != nullptr) {
+    const dds_return_t rc = dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, pp, type_info,
+                                                        DDS_MSECS(timeout.count()), &desc);
+    // Cyclone 0.10.2 builds no descriptor for some types it announces
+    // (armstack::ServiceHealth: "unsupported").
+    if (rc != DDS_RETCODE_OK && fallback == nullptr) {
+      throw std::runtime_error("type lookup of " + name + " failed: " + dds_strretcode(rc));
+    }
+    if (rc != DDS_RETCODE_OK) desc = nullptr;
+  }
+  if (desc != nullptr) {
+    // Kept in a recording so a replay can announce the same type information.
+    out.type_information = to_hex(desc->type_information.data, desc->type_information.sz);
+    out.type_mapping = to_hex(desc->type_mapping.data, desc->type_mapping.sz);
+    out.topic = dds_create_topic(pp, desc, name.c_str(), nullptr, nullptr);
+    dds_delete_topic_descriptor(desc);
+    if (out.topic < 0) throw std::runtime_error("cannot create topic " + name);
+    try {
+      out.library = dyntype::library_from_typeinfo(pp, type_info, timeout);
+    } catch (...) {
+      (void)dds_delete(out.topic);
+      throw;
+    }
+    return out;
+  }
+  out.topic = dds_find_topic(DDS_FIND_SCOPE_LOCAL_DOMAIN, pp, name.c_str(), nullptr, 0);
+  if (out.topic <= 0) {
+    if (compiled == nullptr) {
+      throw std::runtime_error("the writer of " + name +
+                               " sends no type information, and its type is not one armstack "
+                               "knows");
+    }
+    out.topic = dds_create_topic(pp, compiled, name.c_str(), nullptr, nullptr);
+    if (out.topic < 0) throw std::runtime_error("cannot create topic " + name);
+    out.type_information = to_hex(compiled->type_information.data, compiled->type_information.sz);
+    out.type_mapping = to_hex(compiled->type_mapping.data, compiled->type_mapping.sz);
+  }
+  try {
+    out.library = dyntype::library_from_entity(out.topic);
+  } catch (...) {
+    (void)dds_delete(out.topic);
+    throw;
+  }
+  return out;
 }
 
 }  // namespace armstack::recording

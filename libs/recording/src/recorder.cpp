@@ -24,18 +24,6 @@
 namespace armstack::recording {
 
 namespace {
-std::string to_hex(const unsigned char* data, uint32_t size) {
-  static constexpr char kDigits[] = "0123456789abcdef";
-  std::string out;
-  if (data == nullptr) return out;
-  out.reserve(size_t{2} * size);
-  for (uint32_t i = 0; i < size; ++i) {
-    out += kDigits[data[i] >> 4];
-    out += kDigits[data[i] & 0xf];
-  }
-  return out;
-}
-
 constexpr uint32_t kTakeBatch = 64;
 
 std::string iso_time_now() {
@@ -421,50 +409,10 @@ struct Recorder::Impl {
   }
 
   void start_topic(dds_builtintopic_endpoint_t& ep, const std::string& name) {
+    DiscoveredType type = create_topic_for(participant.handle(), ep, options.type_lookup_timeout);
     const dds_entity_t pp = participant.handle();
-    const dds_typeinfo_t* type_info = nullptr;
-    (void)dds_builtintopic_get_endpoint_type_info(&ep, &type_info);
-    dds_entity_t topic = 0;
-    dyntype::TypeLibrary library;
-    std::string type_information, type_mapping;
-    if (type_info != nullptr) {
-      dds_topic_descriptor_t* desc = nullptr;
-      const dds_return_t rc =
-          dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, pp, type_info,
-                                      DDS_MSECS(options.type_lookup_timeout.count()), &desc);
-      if (rc != DDS_RETCODE_OK) throw std::runtime_error("type lookup failed");
-      // Kept in the file so a replay can announce the same type information.
-      type_information = to_hex(desc->type_information.data, desc->type_information.sz);
-      type_mapping = to_hex(desc->type_mapping.data, desc->type_mapping.sz);
-      topic = dds_create_topic(pp, desc, name.c_str(), nullptr, nullptr);
-      dds_delete_topic_descriptor(desc);
-      if (topic < 0) throw std::runtime_error("create topic failed");
-      try {
-        library = dyntype::library_from_typeinfo(pp, type_info, options.type_lookup_timeout);
-      } catch (...) {
-        (void)dds_delete(topic);
-        throw;
-      }
-    } else {
-      // A writer in this process (Cyclone announces it without type info),
-      // or another vendor's (Fast DDS sends none): a topic of this process,
-      // else the type compiled into the project under the writer's type name.
-      topic = dds_find_topic(DDS_FIND_SCOPE_LOCAL_DOMAIN, pp, name.c_str(), nullptr, 0);
-      if (topic <= 0) {
-        const dds_topic_descriptor_t* compiled = dds::compiled_descriptor(ep.type_name);
-        if (compiled == nullptr) throw std::runtime_error("no type information");
-        topic = dds_create_topic(pp, compiled, name.c_str(), nullptr, nullptr);
-        if (topic < 0) throw std::runtime_error("create topic failed");
-        type_information = to_hex(compiled->type_information.data, compiled->type_information.sz);
-        type_mapping = to_hex(compiled->type_mapping.data, compiled->type_mapping.sz);
-      }
-      try {
-        library = dyntype::library_from_entity(topic);
-      } catch (...) {
-        (void)dds_delete(topic);
-        throw;
-      }
-    }
+    const dds_entity_t topic = type.topic;
+    const dyntype::TypeLibrary& library = type.library;
     auto t = std::make_unique<Topic>();
     t->impl = this;
     t->name = name;
@@ -473,9 +421,9 @@ struct Recorder::Impl {
     t->stamp = stamp_layout(library);
     const WriterQos wq = writer_qos_from(ep.qos);
     t->metadata = channel_metadata(t->type_name, wq, is_keyed(library));
-    if (!type_information.empty() && !type_mapping.empty()) {
-      t->metadata["dds.type_information"] = type_information;
-      t->metadata["dds.type_mapping"] = type_mapping;
+    if (!type.type_information.empty() && !type.type_mapping.empty()) {
+      t->metadata["dds.type_information"] = type.type_information;
+      t->metadata["dds.type_mapping"] = type.type_mapping;
     }
     t->idl = dyntype::to_idl(library);
     Topic* raw = t.get();

@@ -4,6 +4,7 @@
 // stamp.seq sits in a serialized sample, topic filters and split names.
 #include <dds/dds.h>
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <regex>
@@ -74,6 +75,25 @@ class TopicFilter {
   std::optional<std::regex> include_;
   std::optional<std::regex> exclude_;
 };
+
+// A discovered writer's topic, created in the reader's participant with the
+// writer's type: from the type information it announces (looked up over DDS
+// within `timeout`), else a topic of this process of that name (Cyclone
+// announces local writers without it), else the type compiled into the
+// project under the writer's type name (Fast DDS announces none). With
+// `compiled_fallback`, that compiled type is also taken when the announced
+// type information gives no descriptor (Cyclone 0.10.2 builds none for
+// armstack::ServiceHealth: "unsupported"). `topic` is the caller's to
+// delete. Throws std::runtime_error saying why not.
+struct DiscoveredType {
+  dds_entity_t topic = 0;
+  dyntype::TypeLibrary library;
+  // Hex of the XCDR2 TypeInformation / TypeMapping; empty when unknown.
+  std::string type_information;
+  std::string type_mapping;
+};
+DiscoveredType create_topic_for(dds_entity_t participant, dds_builtintopic_endpoint_t& writer,
+                                std::chrono::milliseconds timeout, bool compiled_fallback = false);
 
 // "run.mcap", index 1 -> "run_0001.mcap" (".mcap" added when missing).
 std::string split_file_name(const std::string& base, unsigned index);
