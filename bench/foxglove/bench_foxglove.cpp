@@ -169,7 +169,7 @@ int run_writer(uint32_t domain, double seconds, double burst_seconds) {
   return 0;
 }
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   using namespace std::chrono_literals;
   bench::program_name() = "bench_foxglove";
   bool json = false;
@@ -284,4 +284,13 @@ int main(int argc, char** argv) {
         p["added_latency_p99_us"].get<double>());
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_foxglove: %s\n", e.what());
+    return 1;
+  }
 }
