@@ -43,58 +43,169 @@ TargetFrame make_frame(const Arm3RGeometry& g, const Arm3RIkRequest& req, double
   return f;
 }
 
-// One branch, inputs already validated. Limits are not applied here.
-Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkRequest& req,
-                                     const TargetFrame& f, Arm3RBranch branch) {
-  const bool front = branch.base == Base::front;
-  const double sb = front ? 1.0 : -1.0;  // xM = +-r - a1
-  const double sigma = branch.sigma >= 0 ? 1.0 : -1.0;
-  const double yaw = f.yaw_front + (front ? 0.0 : kPi);
-  const double cy = std::cos(yaw), sy = std::sin(yaw);
+// Why a branch failed, with the numbers its message names: the text is
+// built only when the failure is reported (every successful solve_all has
+// branches that fail, at every path point).
+struct BranchFailure {
+  enum Kind : unsigned char {
+    beyond_reach,       // a = d, b = reach
+    inside_reach,       // a = d, b = inner reach
+    at_shoulder,        // a = d
+    rates_stretched,    // a = |sin theta|, b = tolerance, c = d, e = d2 + d3
+    rates_folded,       // a = |sin theta|, b = tolerance, c = d, e = |d2 - d3|
+    axis_velocity,      // a = velocity across the arm plane, b = yaw
+    axis_acceleration,  // a = acceleration across the arm plane, b = yaw
+    out_of_limits,      // joint, a = angle
+  } kind;
+  bool front = true;
+  int joint = -1;
+  double a = 0, b = 0, c = 0, e = 0;
 
+  [[nodiscard]] ErrorCode code() const {
+    switch (kind) {
+      case beyond_reach:
+      case inside_reach:
+        return ErrorCode::unreachable;
+      case out_of_limits:
+        return ErrorCode::out_of_limits;
+      default:
+        return ErrorCode::singular;
+    }
+  }
+  [[nodiscard]] double out_of_reach_m() const {
+    return kind == beyond_reach ? a - b : (kind == inside_reach ? b - a : 0.0);
+  }
+  [[nodiscard]] Error error(const JointLimits3* limits) const {
+    const char* side = front ? "front" : "back";
+    Error out{code(), {}};
+    out.out_of_reach_m = out_of_reach_m();
+    switch (kind) {
+      case beyond_reach:
+        out.message = std::string("target ") + num(a) + " m from the shoulder (" + side +
+                      " branch) is " + num(a - b) + " m beyond the reach " + num(b) + " m";
+        break;
+      case inside_reach:
+        out.message = std::string("target ") + num(a) + " m from the shoulder (" + side +
+                      " branch) is " + num(b - a) +
+                      " m inside the inner reach limit |d2 - d3| = " + num(b) + " m";
+        break;
+      case at_shoulder:
+        out.message = "target coincides with the shoulder (d = " + num(a) +
+                      " m, d2 = d3): the direction phi of the shoulder-target chord is undefined";
+        out.singularity = Singularity::arm_folded;
+        break;
+      case rates_stretched:
+      case rates_folded: {
+        const bool stretched = kind == rates_stretched;
+        out.message = std::string("arm ") + (stretched ? "stretched" : "folded") +
+                      " (|sin(theta)| = " + num(a) + " < " + num(b) + ", d = " + num(c) + " m vs " +
+                      (stretched ? "d2 + d3 = " : "|d2 - d3| = ") + num(e) +
+                      " m): joint rates are undefined";
+        out.singularity = stretched ? Singularity::arm_stretched : Singularity::arm_folded;
+        break;
+      }
+      case axis_velocity:
+        out.message = "target on the base axis with a horizontal velocity " + num(a) +
+                      " m/s across the arm plane (yaw " + num(b) +
+                      " rad): the yaw rate would be infinite";
+        out.singularity = Singularity::base_axis;
+        break;
+      case axis_acceleration:
+        out.message = "target on the base axis with a horizontal acceleration " + num(a) +
+                      " m/s^2 across the arm plane (yaw " + num(b) +
+                      " rad): the yaw acceleration would be infinite";
+        out.singularity = Singularity::base_axis;
+        break;
+      case out_of_limits:
+        return detail::limit_violation(joint, a, *limits, kJointNames);
+    }
+    return out;
+  }
+};
+
+// A branch's solution, or why there is none.
+struct BranchOutcome {
+  bool ok = false;
+  Arm3RSolution solution{Arm3RBranch{}, Eigen::Vector3d::Zero()};
+  BranchFailure failure{BranchFailure::beyond_reach};
+};
+
+BranchOutcome fail(BranchFailure::Kind kind, bool front, double a, double b = 0, double c = 0,
+                   double e = 0) {
+  BranchOutcome o;
+  o.failure = BranchFailure{kind, front, -1, a, b, c, e};
+  return o;
+}
+
+// What the two branches of one base side (front or back) share: they differ
+// in sigma only, so solve_all computes this twice, not four times.
+struct BaseSide {
+  bool front = true;
+  double sb = 1;          // xM = +-r - a1
+  double yaw = 0;         // of the arm plane
+  double cy = 0, sy = 0;  // its cosine and sine, on the base axis only
+  double xM = 0, yM = 0, d = 0;
+  double phi = 0, cO2 = 0, O2 = 0;
+  bool reachable = false;
+  BranchFailure failure{BranchFailure::beyond_reach};
+};
+
+BaseSide base_side(const Arm3RGeometry& g, const TargetFrame& f, bool front) {
+  BaseSide b;
+  b.front = front;
+  b.sb = front ? 1.0 : -1.0;
+  b.yaw = f.yaw_front + (front ? 0.0 : kPi);
+  if (f.on_axis) {
+    b.cy = std::cos(b.yaw);
+    b.sy = std::sin(b.yaw);
+  }
   // Signed radial coordinate of the target along the branch's arm-plane direction.
-  const double rho_b = f.on_axis ? (f.x * cy + f.y * sy) : sb * f.r;
-  const double xM = rho_b - g.a1;
-  const double yM = f.z - g.d1;
-  const double d = std::hypot(xM, yM);
+  const double rho_b = f.on_axis ? (f.x * b.cy + f.y * b.sy) : b.sb * f.r;
+  b.xM = rho_b - g.a1;
+  b.yM = f.z - g.d1;
+  b.d = std::hypot(b.xM, b.yM);
+  const double d = b.d;
 
   // ---- reach (eq 1 and the triangle inequality), with the ~1e-12 tolerance ----
   const double reach = g.d2 + g.d3;
   const double inner = std::abs(g.d2 - g.d3);
   const double tol = detail::kReachRelTol * reach;
-  const char* side = front ? "front" : "back";
   if (d > reach + tol) {
-    Error e = detail::make_error(ErrorCode::unreachable,
-                                 std::string("target ") + num(d) + " m from the shoulder (" + side +
-                                     " branch) is " + num(d - reach) + " m beyond the reach " +
-                                     num(reach) + " m");
-    e.out_of_reach_m = d - reach;
-    return e;
+    b.failure = fail(BranchFailure::beyond_reach, front, d, reach).failure;
+  } else if (d < inner - tol) {
+    b.failure = fail(BranchFailure::inside_reach, front, d, inner).failure;
+  } else if (d <= tol) {  // only possible when d2 = d3: target at the shoulder
+    b.failure = fail(BranchFailure::at_shoulder, front, d).failure;
+  } else {
+    b.reachable = true;
+    // ---- positions, eqs 1, 10, 24, 27 (phi by atan2, not sign() * acos) ----
+    // Law of cosines with the difference of squares factored, (d2 - d3)(d2 + d3), so
+    // that d2 = d3 does not cancel catastrophically for small d.
+    b.phi = std::atan2(b.yM, b.xM);
+    const double diff2 = (g.d2 - g.d3) * (g.d2 + g.d3);
+    b.cO2 = detail::clamp_unit((d * d + diff2) / (2.0 * g.d2 * d));
+    b.O2 = std::acos(b.cO2);
   }
-  if (d < inner - tol) {
-    Error e = detail::make_error(
-        ErrorCode::unreachable,
-        std::string("target ") + num(d) + " m from the shoulder (" + side + " branch) is " +
-            num(inner - d) + " m inside the inner reach limit |d2 - d3| = " + num(inner) + " m");
-    e.out_of_reach_m = inner - d;
-    return e;
-  }
-  if (d <= tol) {  // only possible when d2 = d3: target at the shoulder
-    Error e = detail::make_error(
-        ErrorCode::singular,
-        "target coincides with the shoulder (d = " + num(d) +
-            " m, d2 = d3): the direction phi of the shoulder-target chord is undefined");
-    e.singularity = Singularity::arm_folded;
-    return e;
-  }
+  return b;
+}
 
-  // ---- positions, eqs 1, 10, 24, 27, 38 (phi by atan2, not sign() * acos) ----
-  // Law of cosines with the difference of squares factored, (d2 - d3)(d2 + d3), so that
-  // d2 = d3 does not cancel catastrophically for small d.
-  const double phi = std::atan2(yM, xM);
-  const double diff2 = (g.d2 - g.d3) * (g.d2 + g.d3);
-  const double cO2 = detail::clamp_unit((d * d + diff2) / (2.0 * g.d2 * d));
-  const double O2 = std::acos(cO2);
+// One branch of a base side, inputs already validated. Limits are not applied here.
+BranchOutcome solve_branch(const Arm3RGeometry& g, const Arm3RIkRequest& req, const TargetFrame& f,
+                           const BaseSide& side, int branch_sigma) {
+  if (!side.reachable) {
+    BranchOutcome o;
+    o.failure = side.failure;
+    return o;
+  }
+  const bool front = side.front;
+  const double sb = side.sb;
+  const double sigma = branch_sigma >= 0 ? 1.0 : -1.0;
+  const double yaw = side.yaw;
+  const double cy = side.cy, sy = side.sy;
+  const double xM = side.xM, yM = side.yM, d = side.d;
+  const double reach = g.d2 + g.d3;
+  const double inner = std::abs(g.d2 - g.d3);
+  const double phi = side.phi, cO2 = side.cO2, O2 = side.O2;
   const double phi20 = phi + sigma * O2;
   // phi30 = phi - sigma M (eq 38), evaluated as the direction of the forearm from the
   // elbow. Identical in exact arithmetic; near the reach limits, where acos is
@@ -102,26 +213,22 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
   // move the end point sideways by ~d2 * 1e-8 m. This way the end point error is second
   // order in the rounding of O2.
   const double phi30 = std::atan2(yM - g.d2 * std::sin(phi20), xM - g.d2 * std::cos(phi20));
+  BranchOutcome out;
+  out.ok = true;
+  Arm3RSolution& sol = out.solution;
+  sol.branch = Arm3RBranch{front ? Base::front : Base::back, sigma > 0 ? +1 : -1};
+  sol.q = Eigen::Vector3d(wrap_angle(yaw), wrap_angle(phi20), wrap_angle(phi30 - phi20));
+  if (!req.velocity) return out;
   const double M = std::abs(wrap_angle(phi - phi30));  // in [0, pi]
   const double cM = std::cos(M);
-  Arm3RSolution sol;
-  sol.branch = Arm3RBranch{branch.base, sigma > 0 ? +1 : -1};
-  sol.q = Eigen::Vector3d(wrap_angle(yaw), wrap_angle(phi20), wrap_angle(phi30 - phi20));
-  if (!req.velocity) return sol;
 
   // ---- velocities, eqs 39-43 ----
   const Eigen::Vector3d& v = *req.velocity;
   const double sin_theta = std::sin(O2 + M);  // |sin(theta)|
   if (sin_theta < req.singular_tolerance) {
     const bool stretched = cO2 > 0.0 && cM > 0.0;
-    Error e = detail::make_error(
-        ErrorCode::singular,
-        std::string("arm ") + (stretched ? "stretched" : "folded") + " (|sin(theta)| = " +
-            num(sin_theta) + " < " + num(req.singular_tolerance) + ", d = " + num(d) + " m vs " +
-            (stretched ? "d2 + d3 = " + num(reach) : "|d2 - d3| = " + num(inner)) +
-            " m): joint rates are undefined");
-    e.singularity = stretched ? Singularity::arm_stretched : Singularity::arm_folded;
-    return e;
+    return fail(stretched ? BranchFailure::rates_stretched : BranchFailure::rates_folded, front,
+                sin_theta, req.singular_tolerance, d, stretched ? reach : inner);
   }
 
   double yaw_dot = 0.0, xM_dot = 0.0, rdot = 0.0;
@@ -133,12 +240,7 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
     const double along = v.x() * cy + v.y() * sy;
     const double across = -v.x() * sy + v.y() * cy;
     if (std::abs(across) > 1e-9 * vh_norm) {
-      Error e = detail::make_error(
-          ErrorCode::singular, "target on the base axis with a horizontal velocity " + num(across) +
-                                   " m/s across the arm plane (yaw " + num(wrap_angle(yaw)) +
-                                   " rad): the yaw rate would be infinite");
-      e.singularity = Singularity::base_axis;
-      return e;
+      return fail(BranchFailure::axis_velocity, front, across, wrap_angle(yaw));
     }
     xM_dot = along;  // already signed for this branch
   } else {
@@ -156,7 +258,7 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
   const double w20 = phi_dot + sigma * O2_dot;                        // eq 41
   const double w30 = phi_dot - sigma * M_dot;                         // eq 43
   sol.qd = Eigen::Vector3d(yaw_dot, w20, w30 - w20);
-  if (!req.acceleration) return sol;
+  if (!req.acceleration) return out;
 
   // ---- accelerations, eqs 44-48 (the text's "(64)" is (48); dddot uses xMdot^2) ----
   const Eigen::Vector3d& a = *req.acceleration;
@@ -167,13 +269,7 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
     const double along = a.x() * cy + a.y() * sy;
     const double across = -a.x() * sy + a.y() * cy;
     if (std::abs(across) > 1e-9 * std::hypot(a.x(), a.y())) {
-      Error e = detail::make_error(ErrorCode::singular,
-                                   "target on the base axis with a horizontal acceleration " +
-                                       num(across) + " m/s^2 across the arm plane (yaw " +
-                                       num(wrap_angle(yaw)) +
-                                       " rad): the yaw acceleration would be infinite");
-      e.singularity = Singularity::base_axis;
-      return e;
+      return fail(BranchFailure::axis_acceleration, front, across, wrap_angle(yaw));
     }
     xM_ddot = along;
   } else {
@@ -196,12 +292,17 @@ Expected<Arm3RSolution> solve_branch(const Arm3RGeometry& g, const Arm3RIkReques
   const double e20 = phi_ddot + sigma * O2_ddot;  // eq 46
   const double e30 = phi_ddot - sigma * M_ddot;   // eq 48
   sol.qdd = Eigen::Vector3d(yaw_ddot, e20, e30 - e20);
-  return sol;
+  return out;
+}
+
+BranchOutcome solve_branch(const Arm3RGeometry& g, const Arm3RIkRequest& req, const TargetFrame& f,
+                           Arm3RBranch branch) {
+  return solve_branch(g, req, f, base_side(g, f, branch.base == Base::front), branch.sigma);
 }
 
 // Picks the error to report when no branch succeeded: the one closest to success.
-int error_rank(const Error& e) {
-  switch (e.code) {
+int error_rank(ErrorCode code) {
+  switch (code) {
     case ErrorCode::out_of_limits:
       return 0;
     case ErrorCode::singular:
@@ -214,9 +315,11 @@ int error_rank(const Error& e) {
   return 4;
 }
 
-bool better_error(const Error& a, const Error& b) {
-  if (error_rank(a) != error_rank(b)) return error_rank(a) < error_rank(b);
-  return a.code == ErrorCode::unreachable && a.out_of_reach_m < b.out_of_reach_m;
+bool better_failure(const BranchFailure& a, const BranchFailure& b) {
+  if (error_rank(a.code()) != error_rank(b.code())) {
+    return error_rank(a.code()) < error_rank(b.code());
+  }
+  return a.code() == ErrorCode::unreachable && a.out_of_reach_m() < b.out_of_reach_m();
 }
 
 std::optional<Error> validate_all(const Arm3RGeometry& g, const Arm3RIkRequest& req,
@@ -235,28 +338,33 @@ Expected<Arm3RIkResult> solve_all_impl(const Arm3RGeometry& g, const Arm3RIkRequ
   const TargetFrame f = make_frame(g, req, seed_yaw);
   Arm3RIkResult result;
   result.base_yaw_free = f.on_axis;
-  result.solutions.reserve(4);
-  std::optional<Error> best;
+  std::optional<BranchFailure> best;
+  const BaseSide sides[2] = {base_side(g, f, true), base_side(g, f, false)};
   for (const Arm3RBranch& b : kArm3RBranches) {
-    auto s = solve_branch(g, req, f, b);
-    if (!s) {
-      if (!best || better_error(s.error(), *best)) best = s.error();
+    BranchOutcome o = solve_branch(g, req, f, sides[b.base == Base::front ? 0 : 1], b.sigma);
+    if (!o.ok) {
+      if (!best || better_failure(o.failure, *best)) best = o.failure;
       continue;
     }
+    Arm3RSolution& s = o.solution;
     if (limits) {
-      if (auto e = detail::apply_limits(s->q, *limits, s->q, kJointNames)) {
-        s->within_limits = false;
+      const Eigen::Vector3d wrapped = s.q;
+      if (const auto joint = detail::fit_into_limits(s.q, *limits, wrapped)) {
+        s.within_limits = false;
         if (drop) {
-          if (!best || better_error(*e, *best)) best = std::move(*e);
+          const BranchFailure e{BranchFailure::out_of_limits, b.base == Base::front, *joint,
+                                s.q[*joint]};
+          if (!best || better_failure(e, *best)) best = e;
           continue;
         }
       }
     }
-    result.solutions.push_back(std::move(*s));
+    result.solutions.push_back(s);
   }
   if (result.solutions.empty()) {
-    best->message = "no IK branch: " + best->message;
-    return std::move(*best);
+    Error e = best->error(limits);
+    e.message = "no IK branch: " + e.message;
+    return e;
   }
   return result;
 }
@@ -354,11 +462,15 @@ Expected<Arm3RSolution> arm3r_solve(const Arm3RGeometry& g, const Arm3RIkRequest
                               "branch sigma must be +1 or -1, got " + std::to_string(branch.sigma));
   }
   const TargetFrame f = make_frame(g, req, req.seed_yaw);
-  auto s = solve_branch(g, req, f, branch);
-  if (s && limits) {
-    if (auto e = detail::apply_limits(s->q, *limits, s->q, kJointNames)) return std::move(*e);
+  BranchOutcome o = solve_branch(g, req, f, branch);
+  if (!o.ok) return o.failure.error(limits);
+  if (limits) {
+    const Eigen::Vector3d wrapped = o.solution.q;
+    if (auto e = detail::apply_limits(o.solution.q, *limits, wrapped, kJointNames)) {
+      return std::move(*e);
+    }
   }
-  return s;
+  return o.solution;
 }
 
 Expected<Arm3RIkResult> arm3r_solve_all(const Arm3RGeometry& g, const Arm3RIkRequest& req,
@@ -377,7 +489,7 @@ namespace {
 // The solution nearest `current` among `all`, moved to the 2 pi
 // representatives nearest it (within `limits` when given); else the first
 // limit violation seen (joint, angle), for a message built only then.
-std::optional<Arm3RSolution> nearest_of(std::vector<Arm3RSolution>& all,
+std::optional<Arm3RSolution> nearest_of(FixedList<Arm3RSolution, 4>& all,
                                         const Eigen::Vector3d& current, const JointLimits3* limits,
                                         std::optional<std::pair<int, double>>& first_violation) {
   double best_dist = std::numeric_limits<double>::infinity();
@@ -423,10 +535,10 @@ Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RI
     auto all = solve_all_impl(g, positions_only, nullptr, false, current[0]);
     if (all) {
       if (auto best = nearest_of(all->solutions, current, limits, first_violation)) {
-        auto s = solve_branch(g, req, make_frame(g, req, current[0]), best->branch);
-        if (s) {
-          s->q = best->q;
-          return s;
+        BranchOutcome o = solve_branch(g, req, make_frame(g, req, current[0]), best->branch);
+        if (o.ok) {
+          o.solution.q = best->q;
+          return o.solution;
         }
       }
     }

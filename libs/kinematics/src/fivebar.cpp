@@ -35,11 +35,83 @@ Leg leg(const FiveBarGeometry& g, int i) {
   return i == 0 ? Leg{{g.l0, 0.0}, g.l1, g.l2} : Leg{{-g.l0, 0.0}, g.l4, g.l3};
 }
 
+// Why a mode failed, with the numbers its message names: the text is built
+// only when the failure is reported (see arm3r.cpp).
+struct ModeFailure {
+  enum Kind : unsigned char {
+    beyond_reach,    // a = r, b = reach
+    inside_reach,    // a = r, b = inner reach
+    at_base,         //
+    rates_singular,  // a = |sin|, b = tolerance, stretched
+    out_of_limits,   // a = angle
+  } kind;
+  int joint = -1;  // the leg
+  double a = 0, b = 0;
+  bool stretched = false;
+
+  [[nodiscard]] ErrorCode code() const {
+    switch (kind) {
+      case beyond_reach:
+      case inside_reach:
+        return ErrorCode::unreachable;
+      case out_of_limits:
+        return ErrorCode::out_of_limits;
+      default:
+        return ErrorCode::singular;
+    }
+  }
+  [[nodiscard]] Error error(const JointLimits2* limits) const {
+    if (kind == out_of_limits) return detail::limit_violation(joint, a, *limits, kJointNames);
+    const std::string who =
+        std::string("leg ") + std::to_string(joint) + " (" + kJointNames[joint] + ")";
+    Error e{code(), {}};
+    e.joint = joint;
+    switch (kind) {
+      case beyond_reach:
+        e.message = "target " + num(a) + " m from the base of " + who + " is " + num(a - b) +
+                    " m beyond its reach " + num(b) + " m";
+        e.out_of_reach_m = a - b;
+        break;
+      case inside_reach:
+        e.message = "target " + num(a) + " m from the base of " + who + " is " + num(b - a) +
+                    " m inside its inner reach limit " + num(b) + " m";
+        e.out_of_reach_m = b - a;
+        break;
+      case at_base:
+        e.message = "target coincides with the base of " + who +
+                    " (equal link lengths): its angle is undefined";
+        e.singularity = Singularity::type1;
+        break;
+      case rates_singular:
+        e.message = "type-1 singularity: " + who + " is " + (stretched ? "stretched" : "folded") +
+                    " (|sin| = " + num(a) + " < " + num(b) + "): the joint rate is undefined";
+        e.singularity = Singularity::type1;
+        break;
+      case out_of_limits:
+        break;
+    }
+    return e;
+  }
+};
+
+struct ModeOutcome {
+  bool ok = false;
+  FiveBarSolution solution{FiveBarMode{}, Eigen::Vector2d::Zero()};
+  ModeFailure failure{ModeFailure::beyond_reach};
+};
+
+ModeOutcome fail(ModeFailure::Kind kind, int leg, double a = 0, double b = 0,
+                 bool stretched = false) {
+  ModeOutcome o;
+  o.failure = ModeFailure{kind, leg, a, b, stretched};
+  return o;
+}
+
 // Inputs validated; limits not applied.
-Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRequest& req,
-                                     FiveBarMode mode) {
+ModeOutcome solve_mode(const FiveBarGeometry& g, const FiveBarIkRequest& req, FiveBarMode mode) {
   const Eigen::Vector2d& E = req.position;
-  FiveBarSolution sol;
+  ModeOutcome out;
+  FiveBarSolution& sol = out.solution;
   sol.mode = mode;
   Eigen::Vector2d P[2];
   for (int i = 0; i < 2; ++i) {
@@ -49,32 +121,9 @@ Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRe
     const double reach = L.proximal + L.distal;
     const double inner = std::abs(L.proximal - L.distal);
     const double tol = detail::kReachRelTol * reach;
-    const std::string who = std::string("leg ") + std::to_string(i) + " (" + kJointNames[i] + ")";
-    if (r > reach + tol) {
-      Error e = detail::make_error(ErrorCode::unreachable,
-                                   "target " + num(r) + " m from the base of " + who + " is " +
-                                       num(r - reach) + " m beyond its reach " + num(reach) + " m");
-      e.out_of_reach_m = r - reach;
-      e.joint = i;
-      return e;
-    }
-    if (r < inner - tol) {
-      Error e = detail::make_error(ErrorCode::unreachable,
-                                   "target " + num(r) + " m from the base of " + who + " is " +
-                                       num(inner - r) + " m inside its inner reach limit " +
-                                       num(inner) + " m");
-      e.out_of_reach_m = inner - r;
-      e.joint = i;
-      return e;
-    }
-    if (r <= tol) {
-      Error e = detail::make_error(ErrorCode::singular,
-                                   "target coincides with the base of " + who +
-                                       " (equal link lengths): its angle is undefined");
-      e.singularity = Singularity::type1;
-      e.joint = i;
-      return e;
-    }
+    if (r > reach + tol) return fail(ModeFailure::beyond_reach, i, r, reach);
+    if (r < inner - tol) return fail(ModeFailure::inside_reach, i, r, inner);
+    if (r <= tol) return fail(ModeFailure::at_base, i);
     const double s = i == 0 ? mode.s1 : mode.s4;
     const double cb = detail::clamp_unit((L.proximal * L.proximal + r * r - L.distal * L.distal) /
                                          (2.0 * L.proximal * r));
@@ -82,7 +131,8 @@ Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRe
     sol.q[i] = wrap_angle(t);
     P[i] = L.base + L.proximal * Eigen::Vector2d(std::cos(t), std::sin(t));
   }
-  if (!req.velocity) return sol;
+  out.ok = true;
+  if (!req.velocity) return out;
 
   const Eigen::Vector2d& Ed = *req.velocity;
   double k[2];
@@ -91,19 +141,12 @@ Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRe
     const Eigen::Vector2d n(-std::sin(sol.q[i]), std::cos(sol.q[i]));
     k[i] = (E - P[i]).dot(n);  // = l_distal sin(angle proximal -> distal)
     if (std::abs(k[i]) < req.singular_tolerance * L.distal) {
-      Error e = detail::make_error(
-          ErrorCode::singular, std::string("type-1 singularity: leg ") + std::to_string(i) + " (" +
-                                   kJointNames[i] + ") is " +
-                                   ((E - P[i]).dot(P[i] - L.base) > 0 ? "stretched" : "folded") +
-                                   " (|sin| = " + num(std::abs(k[i]) / L.distal) + " < " +
-                                   num(req.singular_tolerance) + "): the joint rate is undefined");
-      e.singularity = Singularity::type1;
-      e.joint = i;
-      return e;
+      return fail(ModeFailure::rates_singular, i, std::abs(k[i]) / L.distal, req.singular_tolerance,
+                  (E - P[i]).dot(P[i] - L.base) > 0);
     }
     sol.qd[i] = (E - P[i]).dot(Ed) / (L.proximal * k[i]);  // row i of B^-1 A Edot
   }
-  if (!req.acceleration) return sol;
+  if (!req.acceleration) return out;
 
   const Eigen::Vector2d& Edd = *req.acceleration;
   for (int i = 0; i < 2; ++i) {
@@ -117,11 +160,11 @@ Expected<FiveBarSolution> solve_mode(const FiveBarGeometry& g, const FiveBarIkRe
                   (Ed - Pd).squaredNorm()) /
                  (L.proximal * k[i]);
   }
-  return sol;
+  return out;
 }
 
-int error_rank(const Error& e) {
-  switch (e.code) {
+int error_rank(ErrorCode code) {
+  switch (code) {
     case ErrorCode::out_of_limits:
       return 0;
     case ErrorCode::singular:
@@ -168,51 +211,56 @@ Expected<FiveBarSolution> fivebar_solve(const FiveBarGeometry& g, const FiveBarI
   if ((mode.s1 != 1 && mode.s1 != -1) || (mode.s4 != 1 && mode.s4 != -1)) {
     return detail::make_error(ErrorCode::invalid_input, "working mode signs must be +1 or -1");
   }
-  auto s = solve_mode(g, req, mode);
-  if (s && limits) {
-    if (auto e = detail::apply_limits(s->q, *limits, s->q, kJointNames)) return std::move(*e);
+  ModeOutcome o = solve_mode(g, req, mode);
+  if (!o.ok) return o.failure.error(limits);
+  if (limits) {
+    const Eigen::Vector2d wrapped = o.solution.q;
+    if (auto e = detail::apply_limits(o.solution.q, *limits, wrapped, kJointNames)) {
+      return std::move(*e);
+    }
   }
-  return s;
+  return o.solution;
 }
 
-Expected<std::vector<FiveBarSolution>> fivebar_solve_all(const FiveBarGeometry& g,
-                                                         const FiveBarIkRequest& req,
-                                                         const JointLimits2* limits) {
+Expected<FiveBarSolutions> fivebar_solve_all(const FiveBarGeometry& g, const FiveBarIkRequest& req,
+                                             const JointLimits2* limits) {
   return fivebar_solve_all(g, req, limits, FiveBarSolveOptions{});
 }
 
-Expected<std::vector<FiveBarSolution>> fivebar_solve_all(const FiveBarGeometry& g,
-                                                         const FiveBarIkRequest& req,
-                                                         const JointLimits2* limits,
-                                                         const FiveBarSolveOptions& options) {
+Expected<FiveBarSolutions> fivebar_solve_all(const FiveBarGeometry& g, const FiveBarIkRequest& req,
+                                             const JointLimits2* limits,
+                                             const FiveBarSolveOptions& options) {
   if (auto e = fivebar_check_geometry(g)) return std::move(*e);
   if (auto e = detail::check_request(req)) return std::move(*e);
   if (auto e = detail::check_limits(limits, kJointNames)) return std::move(*e);
-  std::vector<FiveBarSolution> out;
-  out.reserve(4);
-  std::optional<Error> best;
+  FiveBarSolutions out;
+  std::optional<ModeFailure> best;
   for (const FiveBarMode& m : kFiveBarModes) {
-    auto s = solve_mode(g, req, m);
-    if (!s) {
+    ModeOutcome o = solve_mode(g, req, m);
+    if (!o.ok) {
       // Reachability does not depend on the mode: the first failure says it all,
       // except that rates may fail in one mode only.
-      if (!best || error_rank(s.error()) < error_rank(*best)) best = s.error();
+      if (!best || error_rank(o.failure.code()) < error_rank(best->code())) best = o.failure;
       continue;
     }
+    FiveBarSolution& s = o.solution;
     if (limits) {
-      if (auto e = detail::apply_limits(s->q, *limits, s->q, kJointNames)) {
-        s->within_limits = false;
+      const Eigen::Vector2d wrapped = s.q;
+      if (const auto joint = detail::fit_into_limits(s.q, *limits, wrapped)) {
+        s.within_limits = false;
         if (options.drop_out_of_limits) {
-          if (!best || error_rank(*e) < error_rank(*best)) best = std::move(*e);
+          const ModeFailure e{ModeFailure::out_of_limits, *joint, s.q[*joint]};
+          if (!best || error_rank(e.code()) < error_rank(best->code())) best = e;
           continue;
         }
       }
     }
-    out.push_back(std::move(*s));
+    out.push_back(s);
   }
   if (out.empty()) {
-    best->message = "no IK working mode: " + best->message;
-    return std::move(*best);
+    Error e = best->error(limits);
+    e.message = "no IK working mode: " + e.message;
+    return e;
   }
   return out;
 }

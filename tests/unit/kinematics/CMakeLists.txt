@@ -10,3 +10,9 @@ armstack_add_gtest(NAME test_kinematics_properties
   SOURCES test_properties.cpp
   DEPS armstack::kinematics
   TIMEOUT 300)
+
+# Its own binary: it replaces operator new to count allocations.
+armstack_add_gtest(NAME test_kinematics_allocations
+  SOURCES test_allocations.cpp
+  DEPS armstack::kinematics
+  TIMEOUT 60)

@@ -15,7 +15,7 @@ using test::kPi;
 
 const FiveBarGeometry kSym{0.1, 0.2, 0.3, 0.3, 0.2};
 
-const FiveBarSolution* find_mode(const std::vector<FiveBarSolution>& v, FiveBarMode m) {
+const FiveBarSolution* find_mode(const FiveBarSolutions& v, FiveBarMode m) {
   for (const auto& s : v)
     if (s.mode == m) return &s;
   return nullptr;

@@ -19,15 +19,18 @@
 // Returned angles: phi10 and phi20 wrapped into (-pi, pi], theta in [-pi, pi]
 // (arm3r_solve_nearest instead returns the 2 pi representatives nearest `current`).
 //
+// A solve that succeeds allocates nothing: results are stored in place, and
+// the message of a branch that fails is written only when the call fails.
+//
 // Numerical guarantees (tested over >= 1e6 seeded random configurations):
 //   |FK(IK(p)) - p| < 1e-9 m for every returned solution; rates satisfy J qd = v and
 //   J qdd + Jdot qd = a to ~1e-9 relative away from singularities.
 
 #include <Eigen/Core>
 #include <optional>
-#include <vector>
 
 #include "armstack/kinematics/expected.hpp"
+#include "armstack/kinematics/fixed_list.hpp"
 
 namespace armstack::kinematics {
 
@@ -83,8 +86,8 @@ struct Arm3RIkRequest {
 };
 
 struct Arm3RIkResult {
-  std::vector<Arm3RSolution> solutions;
-  bool base_yaw_free = false;  // target on the base axis: phi10 taken from the seed yaw
+  FixedList<Arm3RSolution, 4> solutions;  // in place: a successful solve allocates nothing
+  bool base_yaw_free = false;             // target on the base axis: phi10 taken from the seed yaw
 };
 
 struct Arm3RSolveOptions {

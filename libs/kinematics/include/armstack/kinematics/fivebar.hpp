@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "armstack/kinematics/expected.hpp"
+#include "armstack/kinematics/fixed_list.hpp"
 
 namespace armstack::kinematics {
 
@@ -83,12 +84,15 @@ struct FiveBarSolveOptions {
                                                       FiveBarMode mode,
                                                       const JointLimits2* limits = nullptr);
 // All four modes (order kFiveBarModes); limits flag within_limits.
-[[nodiscard]] Expected<std::vector<FiveBarSolution>> fivebar_solve_all(
-    const FiveBarGeometry& geometry, const FiveBarIkRequest& request,
-    const JointLimits2* limits = nullptr);
-[[nodiscard]] Expected<std::vector<FiveBarSolution>> fivebar_solve_all(
-    const FiveBarGeometry& geometry, const FiveBarIkRequest& request, const JointLimits2* limits,
-    const FiveBarSolveOptions& options);
+// A solve that succeeds allocates nothing (see arm3r.hpp).
+using FiveBarSolutions = FixedList<FiveBarSolution, 4>;
+[[nodiscard]] Expected<FiveBarSolutions> fivebar_solve_all(const FiveBarGeometry& geometry,
+                                                           const FiveBarIkRequest& request,
+                                                           const JointLimits2* limits = nullptr);
+[[nodiscard]] Expected<FiveBarSolutions> fivebar_solve_all(const FiveBarGeometry& geometry,
+                                                           const FiveBarIkRequest& request,
+                                                           const JointLimits2* limits,
+                                                           const FiveBarSolveOptions& options);
 
 // ---- forward kinematics ----
 // kappa must be +1 or -1. Errors: unreachable when the elbows are further apart than
