@@ -367,8 +367,18 @@ void print_table(const Json& out) {
                       : (l.value("sched_fifo", false) ? "yes" : "no"));
     }
   }
-  std::printf("\ngoal: p99 jitter < 50 us and no overrun for the controller and driver: %s\n",
-              out["goal_met"].get<bool>() ? "met" : "NOT met");
+  std::printf(
+      "\ngoal: controller and driver jitter p99 <= 1.1 x the bare loop's, overruns <= 1.1 x "
+      "its: %s\n",
+      out["goal_met"].get<bool>() ? "met" : "NOT met");
+  for (const auto& [phase, loops] : out["phases"].items()) {
+    for (const char* loop : {"controller", "motor_driver"}) {
+      if (!loops.contains(loop)) continue;
+      std::printf("  %-7s %-13s jitter p99 / bare %.2f, overruns %.0f vs bare %.0f\n",
+                  phase.c_str(), loop, at(loops[loop], {"jitter_p99_ratio_to_bare"}),
+                  at(loops[loop], {"overruns"}), at(loops, {"bare_loop", "overruns"}));
+    }
+  }
   if (!out.contains("tracking")) return;
   std::printf("\nLIN move (0.35, 0.25, 0.55) m in 2 s, stalls in driver and controller:\n");
   std::printf("%-10s %9s %11s %12s %11s %16s %18s\n", "stalls", "succeeded", "RMS mm (p50)",
@@ -403,16 +413,26 @@ int run(const Options& o) {
     for (const char* loop : {"controller", "motor_driver"}) {
       const Json& l = phases[phase].contains(loop) ? phases[phase][loop] : Json::object();
       const double jitter = at(l, {"jitter_us", "p99"});
-      met = met && std::isfinite(jitter) && jitter < 50.0 && at(l, {"overruns"}) == 0;
       const double bare = at(phases[phase], {"bare_loop", "jitter_us", "p99"});
+      const double overruns = at(l, {"overruns"});
+      const double bare_overruns = at(phases[phase], {"bare_loop", "overruns"});
+      // The goal is relative to the bare loop beside it: the host's own
+      // wake-up latency and stalls are not the loop's.
+      const bool loop_met = std::isfinite(jitter) && std::isfinite(bare) && bare > 0 &&
+                            jitter <= 1.1 * bare && std::isfinite(overruns) &&
+                            overruns <= std::ceil(1.1 * bare_overruns);
       if (std::isfinite(jitter) && std::isfinite(bare) && bare > 0) {
-        phases[phase][loop]["jitter_p99_ratio_to_bare"] = number(jitter / bare);
+        phases[phase][loop]["jitter_p99_ratio_to_bare"] = number(jitter / bare, 1000);
       }
+      phases[phase][loop]["goal_met"] = loop_met;
+      met = met && loop_met;
     }
     if (stop.stop_requested()) break;
   }
   out["phases"] = phases;
-  out["goal"] = "p99 jitter < 50 us, no overrun (controller and motor_driver, both phases)";
+  out["goal"] =
+      "jitter p99 <= 1.1 x the bare loop's and overruns <= 1.1 x the bare loop's (rounded up), "
+      "controller and motor_driver, both phases";
   out["goal_met"] = met;
   if (o.tracking_runs > 0 && !stop.stop_requested()) {
     out["tracking"] = run_tracking(o, domain, paths, stop);
