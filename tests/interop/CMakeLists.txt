@@ -20,9 +20,12 @@ foreach(idl armstack ros2)
 endforeach()
 add_custom_command(OUTPUT ${fastdds_sources}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${generated}
-  # -t: its preprocessed copies go here, not into /tmp
-  COMMAND ${FASTDDSGEN} -replace -t ${generated} -d ${generated} ${PROJECT_SOURCE_DIR}/idl/armstack.idl
-  COMMAND ${FASTDDSGEN} -replace -t ${generated} -d ${generated} ${PROJECT_SOURCE_DIR}/idl/ros2.idl
+  # -t: its preprocessed copies go here, not into /tmp; -XX:-UsePerfData: its
+  # JVM leaves no /tmp/hsperfdata_<user> either
+  COMMAND ${CMAKE_COMMAND} -E env JAVA_TOOL_OPTIONS=-XX:-UsePerfData
+    ${FASTDDSGEN} -replace -t ${generated} -d ${generated} ${PROJECT_SOURCE_DIR}/idl/armstack.idl
+  COMMAND ${CMAKE_COMMAND} -E env JAVA_TOOL_OPTIONS=-XX:-UsePerfData
+    ${FASTDDSGEN} -replace -t ${generated} -d ${generated} ${PROJECT_SOURCE_DIR}/idl/ros2.idl
   DEPENDS ${PROJECT_SOURCE_DIR}/idl/armstack.idl ${PROJECT_SOURCE_DIR}/idl/ros2.idl
   COMMENT "fastddsgen: idl/armstack.idl and idl/ros2.idl for the Fast DDS peer")
 add_executable(fastdds_peer fastdds_peer.cpp ${fastdds_sources})

@@ -32,7 +32,8 @@ TEST(PortableIdl, FastddsgenCompilesIt) {
   const fs::path out = ::mkdtemp(pattern);
   const auto r = testing::run_command({"/usr/bin/fastddsgen", "-replace", "-t", out.string(), "-d",
                                        out.string(), testing::source_path("idl/armstack.idl")},
-                                      {}, 120s);
+                                      // No /tmp/hsperfdata_<user> left by its JVM.
+                                      {{"JAVA_TOOL_OPTIONS", "-XX:-UsePerfData"}}, 120s);
   const bool generated =
       fs::exists(out / "armstack.h") && fs::exists(out / "armstackPubSubTypes.h");
   fs::remove_all(out);
