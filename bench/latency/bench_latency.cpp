@@ -24,6 +24,9 @@
 //   transport         reception here - source stamp, per observed topic
 // All stamps are dds_time() (wall clock) on one host. A goal without a final status
 // within 5 s is lost. ratio_to_floor = per_service e2e p50 / (3 x floor one-way).
+// Interleaved spaced floor: after each goal, one ping through the echo, idle as long as
+// the goal took; ratio_to_interleaved_spaced_floor = per_service e2e p50 / (3 x its
+// one-way p50), the transport goal (<= 1.3).
 //
 // Usage: bench_latency [--json] [--goals N] [--deployments per_service,all_in_one]
 //                      [--domain D] [--round-trips N] [--time-limit S]
@@ -50,6 +53,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -97,7 +101,7 @@ constexpr const char* kHopNames[kStackHops] = {"goal_to_planner", "planner_to_ik
 
 struct Options {
   bool json = false;
-  int goals = 1000;
+  int goals = 100;  // the default run stays within two minutes; --goals for more
   std::vector<std::string> deployments{"per_service", "all_in_one"};
   std::optional<uint32_t> domain;
   int round_trips = 10000;
@@ -111,7 +115,7 @@ struct Options {
 void usage(std::ostream& out) {
   out << "usage: bench_latency [--json] [--goals N] [--deployments per_service,all_in_one]\n"
          "                     [--domain D] [--round-trips N] [--time-limit S]\n"
-         "  --goals N         measured goals per deployment (default 1000), after "
+         "  --goals N         measured goals per deployment (default 100), after "
       << kWarmupGoals
       << " warm-up goals\n"
          "  --deployments L   comma-separated deploy/<name>.pbtxt (default "
@@ -644,6 +648,36 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
     std::this_thread::sleep_for(5ms);
   }
 
+  // The spaced floor, interleaved with the goals: after each goal, one ping
+  // through an echo process that has been idle as long as the goal took, as
+  // the stack's receivers were. Drift in the host then hits both alike.
+  dds::Writer<armstack_CancelRequest> ping(participant, kPingTopic, dds::profile("request"));
+  dds::Reader<armstack_CancelRequest> pong(participant, kPongTopic, dds::profile("request"));
+  PingPong pp;
+  pp.pong = &pong;
+  pp.ping = ping.handle();
+  pp.spaced = true;
+  pp.total = std::numeric_limits<int>::max();
+  DataListener pong_listener(pong.handle(), &pp, on_pong);
+  Child echo(
+      runtime::spawn({{paths.self.string(), "--echo", std::to_string(participant.domain_id())},
+                      {},
+                      STDERR_FILENO,
+                      STDERR_FILENO}),
+      "echo");
+  if (!ping.wait_for_readers(1, 20s) || !pong.wait_for_writers(1, 20s)) {
+    throw std::runtime_error("the echo process did not match bench/ping and bench/pong in 20 s");
+  }
+  std::vector<double> interleaved_one_way;
+  int interleaved_lost = 0;
+  const auto interleaved_ping = [&]() -> std::optional<double> {
+    std::unique_lock lock(pp.mutex);
+    const int before = pp.received;
+    pp.send_locked();
+    if (!pp.cv.wait_for(lock, 1s, [&] { return pp.received > before; })) return std::nullopt;
+    return pp.rtt_us.back() / 2;
+  };
+
   const armstack_Vec3 targets[2] = {{0.35, 0.25, 0.55}, {0.34, 0.25, 0.55}};
   Samples samples;
   int lost = 0, failed = 0, incomplete = 0, stamp_mismatch = 0;
@@ -697,6 +731,9 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
       std::lock_guard lock(observer.mutex);
       t = observer.trace;
     }
+    const auto one_way = interleaved_ping();
+    if (!warmup && one_way) interleaved_one_way.push_back(*one_way);
+    if (!warmup && !one_way) ++interleaved_lost;
     if (warmup) {
       if (!outcome || *outcome != "succeeded") {
         say("warm-up goal " + std::to_string(i + 1) + ": " + outcome.value_or("no final status"));
@@ -730,6 +767,9 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
     if (done % 100 == 0) say(std::to_string(done) + "/" + std::to_string(goal_count) + " goals");
   }
   const double goals_s = std::chrono::duration<double>(Clock::now() - goals_started).count();
+  if (const int code = echo.stop(5s); code != 0) {
+    std::cerr << "bench_latency: echo exited with " << code << "\n";
+  }
 
   // Shut down: the supervisor stops the processes in reverse order.
   const int launcher_code = launcher.stop();
@@ -766,6 +806,14 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
   result["hop_p99_us"] = hop_p99;
   result["hop_ratio_to_floor"] = hop_ratio;
   result["e2e_ratio_to_floor"] = number(e2e_p50 / (kStackHops * floor.one_way_us));
+  const double spaced_one_way = percentile(interleaved_one_way, 0.5);
+  result["interleaved_spaced_floor"] =
+      Json{{"one_way_p50_us", number(spaced_one_way)},
+           {"one_way_p99_us", number(percentile(interleaved_one_way, 0.99))},
+           {"pings", interleaved_one_way.size()},
+           {"lost", interleaved_lost}};
+  result["e2e_ratio_to_interleaved_spaced_floor"] =
+      number(e2e_p50 / (kStackHops * spaced_one_way), 1000);
   result["goal_to_joint_trajectory_p50_us"] = number(percentile(samples.goal_to_joint, 0.5));
   result["transport_us"] = Json{{"cartesian_trajectory", summary(samples.transport_cartesian)},
                                 {"joint_trajectory", summary(samples.transport_joint)},
@@ -832,8 +880,21 @@ void print_table(const Json& out) {
         out.contains("ratio_to_spaced_floor") ? cell(out["ratio_to_spaced_floor"], 2).c_str()
                                               : "-");
   }
+  for (const auto& [name, d] : out["deployments"].items()) {
+    if (!d.contains("interleaved_spaced_floor")) continue;
+    std::printf(
+        "%-12s spaced floor pinged between its goals: one-way p50 %s us (%s pings); e2e p50 / "
+        "(%d x it) = %s\n",
+        name.c_str(), cell(d["interleaved_spaced_floor"]["one_way_p50_us"], 2).c_str(),
+        cell(d["interleaved_spaced_floor"]["pings"], 0).c_str(), kStackHops,
+        cell(d["e2e_ratio_to_interleaved_spaced_floor"], 2).c_str());
+  }
+  if (out.contains("interleaved_goal_met")) {
+    std::printf("goal: %s: %s\n", out["interleaved_goal"].get<std::string>().c_str(),
+                out["interleaved_goal_met"].get<bool>() ? "met" : "NOT met");
+  }
   if (out["deployments"].contains("all_in_one")) {
-    std::printf("all_in_one e2e p50: %s us (goal: < 50 us)\n",
+    std::printf("all_in_one e2e p50: %s us\n",
                 cell(out["deployments"]["all_in_one"]["e2e_p50_us"]).c_str());
   }
   if (out.contains("secure_ratio")) {
@@ -974,6 +1035,17 @@ int run(Options o) {
     out["ratio_to_floor"] = nullptr;
   }
   out["ratio_definition"] = "per_service e2e p50 / (hops x floor_one_way_us), hops = 3";
+  // Issue 18's transport goal: against the spaced floor measured between the
+  // goals themselves.
+  if (deployments.contains("per_service") &&
+      deployments["per_service"]["e2e_ratio_to_interleaved_spaced_floor"].is_number()) {
+    const double r =
+        deployments["per_service"]["e2e_ratio_to_interleaved_spaced_floor"].get<double>();
+    out["ratio_to_interleaved_spaced_floor"] = r;
+    out["interleaved_goal"] =
+        "per_service e2e p50 <= 1.3 x hops x the one-way spaced floor pinged between its goals";
+    out["interleaved_goal_met"] = r <= 1.3;
+  }
   if (deployments.contains("per_service_secure") && deployments.contains("per_service") &&
       deployments["per_service_secure"]["e2e_p50_us"].is_number() &&
       deployments["per_service"]["e2e_p50_us"].is_number()) {

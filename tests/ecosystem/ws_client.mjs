@@ -121,7 +121,10 @@ async function live() {
   await until(
     () =>
       out.goalStatuses.some(
-        (s) => String(s.goal_id) === String(goal.goal_id) && s.state === 3 /* GOAL_SUCCEEDED */,
+        // The planner's succeeded is the final one (after every controller's).
+        (s) =>
+          String(s.goal_id) === String(goal.goal_id) && s.state === 3 /* GOAL_SUCCEEDED */ &&
+          s.stage === "planner",
       ),
     60000,
     `goal ${goal.goal_id} to succeed`,
