@@ -61,17 +61,7 @@ struct BranchFailure {
   int joint = -1;
   double a = 0, b = 0, c = 0, e = 0;
 
-  [[nodiscard]] ErrorCode code() const {
-    switch (kind) {
-      case beyond_reach:
-      case inside_reach:
-        return ErrorCode::unreachable;
-      case out_of_limits:
-        return ErrorCode::out_of_limits;
-      default:
-        return ErrorCode::singular;
-    }
-  }
+  [[nodiscard]] ErrorCode code() const { return detail::failure_code(kind); }
   [[nodiscard]] double out_of_reach_m() const {
     return kind == beyond_reach ? a - b : (kind == inside_reach ? b - a : 0.0);
   }
@@ -300,24 +290,9 @@ BranchOutcome solve_branch(const Arm3RGeometry& g, const Arm3RIkRequest& req, co
   return solve_branch(g, req, f, base_side(g, f, branch.base == Base::front), branch.sigma);
 }
 
-// Picks the error to report when no branch succeeded: the one closest to success.
-int error_rank(ErrorCode code) {
-  switch (code) {
-    case ErrorCode::out_of_limits:
-      return 0;
-    case ErrorCode::singular:
-      return 1;
-    case ErrorCode::unreachable:
-      return 2;
-    case ErrorCode::invalid_input:
-      return 3;
-  }
-  return 4;
-}
-
 bool better_failure(const BranchFailure& a, const BranchFailure& b) {
-  if (error_rank(a.code()) != error_rank(b.code())) {
-    return error_rank(a.code()) < error_rank(b.code());
+  if (detail::error_rank(a.code()) != detail::error_rank(b.code())) {
+    return detail::error_rank(a.code()) < detail::error_rank(b.code());
   }
   return a.code() == ErrorCode::unreachable && a.out_of_reach_m() < b.out_of_reach_m();
 }

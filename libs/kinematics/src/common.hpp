@@ -27,6 +27,36 @@ inline Error make_error(ErrorCode code, std::string message) {
   return Error{code, std::move(message)};
 }
 
+// The error code of a solver's failure kind (arm3r's BranchFailure::Kind,
+// the five-bar's ModeFailure::Kind): unreachable, out of limits, else singular.
+template <class Kind>
+ErrorCode failure_code(Kind kind) {
+  switch (kind) {
+    case Kind::beyond_reach:
+    case Kind::inside_reach:
+      return ErrorCode::unreachable;
+    case Kind::out_of_limits:
+      return ErrorCode::out_of_limits;
+    default:
+      return ErrorCode::singular;
+  }
+}
+
+// Which failure to report when no branch succeeded: the one closest to success.
+inline int error_rank(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::out_of_limits:
+      return 0;
+    case ErrorCode::singular:
+      return 1;
+    case ErrorCode::unreachable:
+      return 2;
+    case ErrorCode::invalid_input:
+      return 3;
+  }
+  return 4;
+}
+
 inline double clamp_unit(double c) {
   return c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c);
 }

@@ -49,17 +49,7 @@ struct ModeFailure {
   double a = 0, b = 0;
   bool stretched = false;
 
-  [[nodiscard]] ErrorCode code() const {
-    switch (kind) {
-      case beyond_reach:
-      case inside_reach:
-        return ErrorCode::unreachable;
-      case out_of_limits:
-        return ErrorCode::out_of_limits;
-      default:
-        return ErrorCode::singular;
-    }
-  }
+  [[nodiscard]] ErrorCode code() const { return detail::failure_code(kind); }
   [[nodiscard]] Error error(const JointLimits2* limits) const {
     if (kind == out_of_limits) return detail::limit_violation(joint, a, *limits, kJointNames);
     const std::string who =
@@ -163,20 +153,6 @@ ModeOutcome solve_mode(const FiveBarGeometry& g, const FiveBarIkRequest& req, Fi
   return out;
 }
 
-int error_rank(ErrorCode code) {
-  switch (code) {
-    case ErrorCode::out_of_limits:
-      return 0;
-    case ErrorCode::singular:
-      return 1;
-    case ErrorCode::unreachable:
-      return 2;
-    case ErrorCode::invalid_input:
-      return 3;
-  }
-  return 4;
-}
-
 }  // namespace
 
 void FiveBarGeometry::validate() const {
@@ -240,7 +216,8 @@ Expected<FiveBarSolutions> fivebar_solve_all(const FiveBarGeometry& g, const Fiv
     if (!o.ok) {
       // Reachability does not depend on the mode: the first failure says it all,
       // except that rates may fail in one mode only.
-      if (!best || error_rank(o.failure.code()) < error_rank(best->code())) best = o.failure;
+      if (!best || detail::error_rank(o.failure.code()) < detail::error_rank(best->code()))
+        best = o.failure;
       continue;
     }
     FiveBarSolution& s = o.solution;
@@ -250,7 +227,7 @@ Expected<FiveBarSolutions> fivebar_solve_all(const FiveBarGeometry& g, const Fiv
         s.within_limits = false;
         if (options.drop_out_of_limits) {
           const ModeFailure e{ModeFailure::out_of_limits, *joint, s.q[*joint]};
-          if (!best || error_rank(e.code()) < error_rank(best->code())) best = e;
+          if (!best || detail::error_rank(e.code()) < detail::error_rank(best->code())) best = e;
           continue;
         }
       }
