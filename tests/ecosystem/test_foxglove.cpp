@@ -100,7 +100,8 @@ class FoxgloveLive : public ::testing::Test {
 // channels and their schemas, joint states and transforms decoded as
 // Foxglove decodes them (the transforms composing to FK of the joint states
 // of the same instant), the connection graph from DDS discovery, a goal sent
-// through clientPublish in JSON that succeeds, and what is refused.
+// through clientPublish in JSON and one in CDR that succeed, what is
+// refused, and an unsubscribe that stops the messages.
 TEST_F(FoxgloveLive, ClientDecodesTheArmAndDrivesIt) {
   ASSERT_TRUE(chain_->wait_ready(30s)) << chain_->logs();
   testing::Process scene({testing::bin("armstack_scene"), "--robot", robot_path_, "--domain", d()},
@@ -113,6 +114,7 @@ TEST_F(FoxgloveLive, ClientDecodesTheArmAndDrivesIt) {
   const json options{
       {"robot", "arm3r"},
       {"seconds", 1.5},
+      {"idl", testing::source_path("idl/armstack.idl")},
       {"goal", {{"goal_id", 4242}, {"x", 0.4}, {"y", 0.1}, {"z", 0.5}, {"duration_s", 1.0}}}};
   const auto run = testing::run_command(client_argv(*node_, *port, "live", options), {}, 120s);
   ASSERT_EQ(run.exit_code, 0) << run.err;
@@ -207,6 +209,11 @@ TEST_F(FoxgloveLive, ClientDecodesTheArmAndDrivesIt) {
   EXPECT_NE(refusals.find("cannot publish on 'arm3r/motor_command'"), std::string::npos)
       << refusals;
   EXPECT_NE(refusals.find("position: missing"), std::string::npos) << refusals;
+  // The goal again in CDR, from Foxglove's CDR writer: it succeeds too.
+  EXPECT_TRUE(r["cdrGoalSucceeded"].get<bool>()) << r["goalStatuses"].dump();
+  // Unsubscribed, no more joint states (messages already queued may still
+  // arrive in the first 300 ms).
+  EXPECT_EQ(r["jointStatesAfterUnsubscribe"], 0);
   EXPECT_EQ(bridge.stop(), 0) << bridge.output();
   EXPECT_EQ(scene.stop(), 0) << scene.output();
 }

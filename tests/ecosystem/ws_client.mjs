@@ -4,12 +4,14 @@
 // Prints one JSON document (64-bit integers as decimal strings).
 //
 // Usage: node ws_client.mjs URL MODE OPTIONS_JSON
-//   live:  {"robot", "seconds", "goal": {"goal_id", "x", "y", "z", "duration_s"}}
+//   live:  {"robot", "seconds", "idl", "goal": {"goal_id", "x", "y", "z", "duration_s"}}
 //          subscribes to joint_state, transforms and goal_status and the
 //          connection graph, reads for `seconds`, then publishes the goal
 //          through clientPublish (JSON), a CDR goal that is no GoalPose and
 //          an advertise of a topic clients may not publish, and reads until
-//          the goal succeeded (or 60 s).
+//          the goal succeeded (or 60 s); then the goal again as CDR (written
+//          by Foxglove's CDR writer from `idl`, id goal_id + 1) until it
+//          succeeded, and unsubscribes from the joint states.
 //   count: {"topic", "seconds", "gone"?, "goneWithin"?}: messages of a topic
 //          and their arrival gaps; then waits for the channel `gone` to be
 //          unadvertised.
@@ -17,7 +19,8 @@
 //          for `seconds`, then reads again for a second.
 import wsProtocol from "@foxglove/ws-protocol"; // CommonJS: no named exports
 import { parseIDL } from "@foxglove/omgidl-parser";
-import { MessageReader } from "@foxglove/omgidl-serialization";
+import { MessageReader, MessageWriter } from "@foxglove/omgidl-serialization";
+import { readFileSync } from "node:fs";
 import WebSocket from "ws";
 
 const { FoxgloveClient } = wsProtocol;
@@ -90,7 +93,11 @@ async function live() {
   out.jointStates = [];
   out.transforms = [];
   out.goalStatuses = [];
-  subscribe(topic("joint_state"), (m, t) => out.jointStates.push({ timestamp: t, message: m }));
+  let jointStatesSeen = 0;
+  const jointSubscription = subscribe(topic("joint_state"), (m, t) => {
+    ++jointStatesSeen;
+    out.jointStates.push({ timestamp: t, message: m });
+  });
   subscribe(topic("transforms"), (m, t) => out.transforms.push({ timestamp: t, message: m }));
   subscribe(topic("goal_status"), (m) => out.goalStatuses.push(m));
   out.graphs = [];
@@ -118,6 +125,10 @@ async function live() {
   client.sendMessage(raw, new Uint8Array([0, 1, 0, 0, 1, 2, 3]));
   client.advertise({ topic: topic("motor_command"), encoding: "json", schemaName: "armstack::MotorCommand" });
   client.sendMessage(goals, new TextEncoder().encode(JSON.stringify({ goal_id: 7 })));
+  const succeeded = (id) =>
+    out.goalStatuses.some(
+      (s) => String(s.goal_id) === String(id) && s.state === 3 && s.stage === "planner",
+    );
   await until(
     () =>
       out.goalStatuses.some(
@@ -130,6 +141,33 @@ async function live() {
     `goal ${goal.goal_id} to succeed`,
   ).catch((e) => out.errors.push(e.message));
   out.refusals = out.statuses.slice(statusesBefore).filter((s) => s.level === 2);
+
+  // The same goal in CDR, as Foxglove's own CDR writer encodes it.
+  const writer = new MessageWriter("armstack::GoalPose", parseIDL(readFileSync(options.idl, "utf8")));
+  const cdrId = BigInt(goal.goal_id) + 1n;
+  client.sendMessage(
+    raw,
+    writer.writeMessage({
+      stamp: { source_time_ns: BigInt(Date.now()) * 1000000n, seq: 1n },
+      goal_id: cdrId,
+      position: { x: goal.x, y: goal.y - 0.05, z: goal.z },
+      duration_s: goal.duration_s,
+      mode: 0,
+      motion: 0,
+      time_law: 0,
+    }),
+  );
+  await until(() => succeeded(cdrId), 60000, `CDR goal ${cdrId} to succeed`).catch((e) =>
+    out.errors.push(e.message),
+  );
+  out.cdrGoalSucceeded = succeeded(cdrId);
+
+  // Unsubscribed, the joint states stop.
+  client.unsubscribe(jointSubscription);
+  await sleep(300);
+  const before = jointStatesSeen;
+  await sleep(700);
+  out.jointStatesAfterUnsubscribe = jointStatesSeen - before;
   // Only what the test needs of the goal statuses.
   out.goalStatuses = out.goalStatuses.map((s) => ({ goal_id: s.goal_id, state: s.state, stage: s.stage, text: s.text }));
 }
