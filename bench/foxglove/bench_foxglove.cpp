@@ -221,18 +221,16 @@ int run(int argc, char** argv) {
   services::FoxgloveBridge bridge(participant, options, [](int level, const std::string& text) {
     if (level > 0) std::fprintf(stderr, "bench_foxglove: bridge: %s\n", text.c_str());
   });
-  // The bytes unchanged: XCDR1 after a 4-byte header, aligned from its end:
-  // stamp.seq at 12, velocity (the phase) at 36.
+  // The bytes unchanged: XCDR1 after a 4-byte header, aligned from its end,
+  // so velocity (the phase) is at 36. What was written is counted from the
+  // direct reader's sequence numbers alone.
   bench::WsProbe probe(bridge.url(), "bench/joint_state",
                        [&](uint64_t t, const uint8_t* data, size_t size) {
                          if (size < 44) return;
                          double phase = 0;
-                         uint64_t seq = 0;
-                         std::memcpy(&seq, data + 12, sizeof seq);
                          std::memcpy(&phase, data + 36, sizeof phase);
                          const int p = std::clamp(static_cast<int>(phase), 0, 2);
                          bridged.arrivals[p].add(static_cast<int64_t>(t));
-                         bridged.seen(p, seq);
                        });
   const auto exit_code = [&] {
     const auto deadline = std::chrono::steady_clock::now() + 60s +

@@ -18,6 +18,7 @@
 #include "armstack/dds/topic.hpp"
 #include "armstack/dyntype/cdr.hpp"
 #include "armstack/dyntype/typeobject.hpp"
+#include "armstack/recording/endpoint.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 
@@ -81,42 +82,27 @@ std::optional<GenericReader> discover(const dds::Participant& participant, const
       dds_create_reader(participant.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
       "create DCPSPublication reader"));
   const auto deadline = Clock::now() + std::chrono::duration<double>(wait_s);
-  bool saw_untyped = false;
+  std::string why_not;  // of the last writer whose type could not be had
   std::optional<GenericReader> out;
   while (!out && Clock::now() < deadline) {
     take_endpoints(pubs.handle(), [&](const dds_builtintopic_endpoint_t& ep,
                                       const dds_sample_info_t& info) {
       if (out || !info.valid_data || name != ep.topic_name) return;
-      const dds_typeinfo_t* ti = nullptr;
-      (void)dds_builtintopic_get_endpoint_type_info(const_cast<dds_builtintopic_endpoint_t*>(&ep),
-                                                    &ti);
-      // Without type information (Fast DDS sends none), a type compiled
-      // into the project under the writer's type name will do.
-      const dds_topic_descriptor_t* compiled =
-          ti == nullptr ? dds::compiled_descriptor(ep.type_name) : nullptr;
-      if (ti == nullptr && compiled == nullptr) {
-        saw_untyped = true;
+      // The writer's type: from its type information, else (Fast DDS sends
+      // none, Cyclone cannot rebuild some) the type compiled into armstack.
+      recording::DiscoveredType type;
+      try {
+        type = recording::create_topic_for(participant.handle(),
+                                           const_cast<dds_builtintopic_endpoint_t&>(ep),
+                                           std::chrono::seconds(5), /*compiled_fallback=*/true);
+      } catch (const std::runtime_error& e) {
+        why_not = e.what();
         return;
       }
       GenericReader g;
       g.type_name = ep.type_name;
-      dds_entity_t t = 0;
-      if (compiled != nullptr) {
-        t = dds_create_topic(participant.handle(), compiled, name.c_str(), nullptr, nullptr);
-        g.topic = dds::Entity(
-            dds::check_endpoint(t, participant.handle(), dds::EndpointRole::topic, name));
-        g.codec.emplace(dyntype::library_from_entity(t));
-      } else {
-        g.codec.emplace(dyntype::library_from_typeinfo(participant.handle(), ti));
-        dds_topic_descriptor_t* desc = nullptr;
-        dds::check(dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, participant.handle(), ti,
-                                               DDS_SECS(5), &desc),
-                   "type of " + name);
-        t = dds_create_topic(participant.handle(), desc, name.c_str(), nullptr, nullptr);
-        dds_delete_topic_descriptor(desc);
-        g.topic = dds::Entity(
-            dds::check_endpoint(t, participant.handle(), dds::EndpointRole::topic, name));
-      }
+      g.topic = dds::Entity(type.topic);
+      g.codec.emplace(std::move(type.library));
       dds_reliability_kind_t rel = DDS_RELIABILITY_BEST_EFFORT;
       dds_duration_t blocking = 0;
       dds_durability_kind_t dur = DDS_DURABILITY_VOLATILE;
@@ -137,10 +123,7 @@ std::optional<GenericReader> discover(const dds::Participant& participant, const
   }
   if (!out) {
     std::cerr << "topic: no writer of " << name << " with type information within " << wait_s
-              << " s"
-              << (saw_untyped ? " (its writers send none, and its type is not one armstack knows)"
-                              : "")
-              << "\n";
+              << " s" << (why_not.empty() ? "" : " (" + why_not + ")") << "\n";
   }
   return out;
 }

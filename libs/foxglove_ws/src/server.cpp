@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
 
@@ -135,20 +136,34 @@ struct Server::Impl {
   bool flush(const std::shared_ptr<Client>& client) {
     websocketpp::lib::error_code ec;
     WsServer::connection_ptr con = ws.get_con_from_hdl(client->hdl, ec);
-    std::lock_guard lock(client->queue_mutex);
-    client->flush_posted = false;
-    if (ec || con->get_state() != websocketpp::session::state::open) {
-      client->queue.clear();
-      client->queued_bytes = 0;
-      return false;
+    const bool open = !ec && con->get_state() == websocketpp::session::state::open;
+    // What fits now is taken out under the lock and sent without it: the DDS
+    // listeners queue on the same mutex, and websocketpp copies as it frames.
+    const size_t room = open ? options.socket_buffer_bytes -
+                                   std::min(options.socket_buffer_bytes, con->get_buffered_amount())
+                             : 0;
+    std::vector<WsServer::message_ptr> batch;
+    bool more = false;
+    {
+      std::lock_guard lock(client->queue_mutex);
+      client->flush_posted = false;
+      if (!open) {
+        client->queue.clear();
+        client->queued_bytes = 0;
+        return false;
+      }
+      size_t taken = 0;
+      while (!client->queue.empty() && taken < room) {
+        const size_t size = client->queue.front().message->get_payload().size();
+        taken += size;
+        client->queued_bytes -= size;
+        batch.push_back(std::move(client->queue.front().message));
+        client->queue.pop_front();
+      }
+      more = !client->queue.empty();
     }
-    while (!client->queue.empty() && con->get_buffered_amount() < options.socket_buffer_bytes) {
-      Queued q = std::move(client->queue.front());
-      client->queue.pop_front();
-      client->queued_bytes -= q.message->get_payload().size();
-      (void)con->send(q.message);
-    }
-    return !client->queue.empty();
+    for (const auto& message : batch) (void)con->send(message);
+    return more;
   }
 
   void arm_retry() {

@@ -95,17 +95,16 @@ struct BranchFailure {
         break;
       }
       case axis_velocity:
-        out.message = "target on the base axis with a horizontal velocity " + num(a) +
-                      " m/s across the arm plane (yaw " + num(b) +
-                      " rad): the yaw rate would be infinite";
+      case axis_acceleration: {
+        const bool velocity = kind == axis_velocity;
+        out.message = std::string("target on the base axis with a horizontal ") +
+                      (velocity ? "velocity " : "acceleration ") + num(a) +
+                      (velocity ? " m/s" : " m/s^2") + " across the arm plane (yaw " + num(b) +
+                      " rad): the yaw " + (velocity ? "rate" : "acceleration") +
+                      " would be infinite";
         out.singularity = Singularity::base_axis;
         break;
-      case axis_acceleration:
-        out.message = "target on the base axis with a horizontal acceleration " + num(a) +
-                      " m/s^2 across the arm plane (yaw " + num(b) +
-                      " rad): the yaw acceleration would be infinite";
-        out.singularity = Singularity::base_axis;
-        break;
+      }
       case out_of_limits:
         return detail::limit_violation(joint, a, *limits, kJointNames);
     }
@@ -120,10 +119,9 @@ struct BranchOutcome {
   BranchFailure failure{BranchFailure::beyond_reach};
 };
 
-BranchOutcome fail(BranchFailure::Kind kind, bool front, double a, double b = 0, double c = 0,
-                   double e = 0) {
+BranchOutcome fail(BranchFailure failure) {
   BranchOutcome o;
-  o.failure = BranchFailure{kind, front, -1, a, b, c, e};
+  o.failure = failure;
   return o;
 }
 
@@ -161,11 +159,11 @@ BaseSide base_side(const Arm3RGeometry& g, const TargetFrame& f, bool front) {
   const double inner = std::abs(g.d2 - g.d3);
   const double tol = detail::kReachRelTol * reach;
   if (d > reach + tol) {
-    b.failure = fail(BranchFailure::beyond_reach, front, d, reach).failure;
+    b.failure = {BranchFailure::beyond_reach, front, -1, d, reach};
   } else if (d < inner - tol) {
-    b.failure = fail(BranchFailure::inside_reach, front, d, inner).failure;
+    b.failure = {BranchFailure::inside_reach, front, -1, d, inner};
   } else if (d <= tol) {  // only possible when d2 = d3: target at the shoulder
-    b.failure = fail(BranchFailure::at_shoulder, front, d).failure;
+    b.failure = {BranchFailure::at_shoulder, front, -1, d};
   } else {
     b.reachable = true;
     // ---- positions, eqs 1, 10, 24, 27 (phi by atan2, not sign() * acos) ----
@@ -217,8 +215,8 @@ BranchOutcome solve_branch(const Arm3RGeometry& g, const Arm3RIkRequest& req, co
   const double sin_theta = std::sin(O2 + M);  // |sin(theta)|
   if (sin_theta < req.singular_tolerance) {
     const bool stretched = cO2 > 0.0 && cM > 0.0;
-    return fail(stretched ? BranchFailure::rates_stretched : BranchFailure::rates_folded, front,
-                sin_theta, req.singular_tolerance, d, stretched ? reach : inner);
+    return fail({stretched ? BranchFailure::rates_stretched : BranchFailure::rates_folded, front,
+                 -1, sin_theta, req.singular_tolerance, d, stretched ? reach : inner});
   }
 
   double yaw_dot = 0.0, xM_dot = 0.0, rdot = 0.0;
@@ -230,7 +228,7 @@ BranchOutcome solve_branch(const Arm3RGeometry& g, const Arm3RIkRequest& req, co
     const double along = v.x() * cy + v.y() * sy;
     const double across = -v.x() * sy + v.y() * cy;
     if (std::abs(across) > 1e-9 * vh_norm) {
-      return fail(BranchFailure::axis_velocity, front, across, wrap_angle(yaw));
+      return fail({BranchFailure::axis_velocity, front, -1, across, wrap_angle(yaw)});
     }
     xM_dot = along;  // already signed for this branch
   } else {
@@ -259,7 +257,7 @@ BranchOutcome solve_branch(const Arm3RGeometry& g, const Arm3RIkRequest& req, co
     const double along = a.x() * cy + a.y() * sy;
     const double across = -a.x() * sy + a.y() * cy;
     if (std::abs(across) > 1e-9 * std::hypot(a.x(), a.y())) {
-      return fail(BranchFailure::axis_acceleration, front, across, wrap_angle(yaw));
+      return fail({BranchFailure::axis_acceleration, front, -1, across, wrap_angle(yaw)});
     }
     xM_ddot = along;
   } else {

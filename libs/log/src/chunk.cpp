@@ -187,6 +187,21 @@ void decode_chunk(const ChunkRecord& chunk, std::uint64_t chunk_offset, const st
                   std::uint64_t max_chunk_size, bool check_crc, Bytes& out) {
   const std::uint64_t usize = chunk.uncompressed_size;
   const std::uint64_t csize = chunk.records.size();
+  // Before any allocation: the declared size within the reader's limit and
+  // within what `csize` compressed bytes can expand to.
+  const auto check_declared_size = [&](std::uint64_t max_ratio, const char* codec) {
+    if (usize > max_chunk_size) {
+      fail_at(ErrorKind::unsupported, name, chunk_offset,
+              "chunk uncompressed_size " + std::to_string(usize) + " exceeds the reader limit " +
+                  std::to_string(max_chunk_size) + " (ReaderOptions::max_chunk_size)");
+    }
+    if (usize / max_ratio > csize) {
+      fail_at(ErrorKind::malformed, name, chunk_offset,
+              "chunk uncompressed_size " + std::to_string(usize) + " is impossible for " +
+                  std::to_string(csize) + " " + codec + " bytes (" + codec + " expands at most " +
+                  std::to_string(max_ratio) + "x)");
+    }
+  };
   if (chunk.compression.empty()) {
     if (usize != csize) {
       fail_at(ErrorKind::malformed, name, chunk_offset,
@@ -197,16 +212,7 @@ void decode_chunk(const ChunkRecord& chunk, std::uint64_t chunk_offset, const st
   } else if (chunk.compression == "zstd" && csize == 0 && usize == 0) {
     out.clear();  // no frame at all: nothing to decompress
   } else if (chunk.compression == "zstd") {
-    if (usize > max_chunk_size) {
-      fail_at(ErrorKind::unsupported, name, chunk_offset,
-              "chunk uncompressed_size " + std::to_string(usize) + " exceeds the reader limit " +
-                  std::to_string(max_chunk_size) + " (ReaderOptions::max_chunk_size)");
-    }
-    if (usize / kMaxZstdRatio > csize) {
-      fail_at(ErrorKind::malformed, name, chunk_offset,
-              "chunk uncompressed_size " + std::to_string(usize) + " is impossible for " +
-                  std::to_string(csize) + " zstd bytes (zstd expands at most 32768x)");
-    }
+    check_declared_size(kMaxZstdRatio, "zstd");
     const unsigned long long framed = declared_size(chunk.records.data(), csize);
     if (framed == ZSTD_CONTENTSIZE_ERROR) {
       fail_at(ErrorKind::malformed, name, chunk_offset,
@@ -230,16 +236,7 @@ void decode_chunk(const ChunkRecord& chunk, std::uint64_t chunk_offset, const st
                   " bytes, uncompressed_size says " + std::to_string(usize));
     }
   } else if (chunk.compression == "lz4") {
-    if (usize > max_chunk_size) {
-      fail_at(ErrorKind::unsupported, name, chunk_offset,
-              "chunk uncompressed_size " + std::to_string(usize) + " exceeds the reader limit " +
-                  std::to_string(max_chunk_size) + " (ReaderOptions::max_chunk_size)");
-    }
-    if (usize / kMaxLz4Ratio > csize) {
-      fail_at(ErrorKind::malformed, name, chunk_offset,
-              "chunk uncompressed_size " + std::to_string(usize) + " is impossible for " +
-                  std::to_string(csize) + " lz4 bytes (lz4 expands at most 255x)");
-    }
+    check_declared_size(kMaxLz4Ratio, "lz4");
     out.resize(static_cast<std::size_t>(usize));
     decode_lz4(chunk, chunk_offset, name, out);
   } else {

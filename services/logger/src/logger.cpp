@@ -33,7 +33,7 @@ void Logger::run(const runtime::StopSource& stop) {
   while (!split && std::filesystem::exists(name(n))) ++n;
   ro.output = name(n);
   ro.include = options_.topics.empty() ? robot_ + "/.*" : options_.topics;
-  ro.writer.compression = *log::compression_named(options_.compression);
+  ro.writer.compression = options_.compression;
   ro.exclude = options_.exclude;
   ro.split_size_bytes = static_cast<uint64_t>(options_.split_size_mb * 1e6);
   ro.split_duration =

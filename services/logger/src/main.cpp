@@ -31,12 +31,13 @@ int main(int argc, char** argv) {
       } else if (a == "--exclude") {
         options.exclude = value("--exclude");
       } else if (a == "--compression") {
-        options.compression = value("--compression");
-        if (!armstack::log::compression_named(options.compression)) {
-          std::cerr << "armstack_logger: --compression '" << options.compression
-                    << "': give lz4, zstd or none\n";
+        const std::string name = value("--compression");
+        const auto compression = armstack::log::compression_named(name);
+        if (!compression) {
+          std::cerr << "armstack_logger: --compression '" << name << "': give lz4, zstd or none\n";
           return 2;
         }
+        options.compression = *compression;
       } else if (a == "--split-size") {
         options.split_size_mb = std::stod(value("--split-size"));
       } else if (a == "--split-duration") {

@@ -53,8 +53,8 @@ struct WriterOptions {
   // message larger than this gets a chunk of its own.
   std::uint64_t chunk_size = std::uint64_t{1} << 20;  // 1 MiB
   // lz4 by measurement (bench_record, README "bench/record"): at 16 KiB
-  // samples the recorder kept up at 0.65 of a raw reader with lz4 and 0.48
-  // with zstd; at 64 B and 1 KiB all three are within noise of each other.
+  // samples the recorder keeps up with a raw reader far better with lz4
+  // than with zstd; at 64 B and 1 KiB the three are within noise.
   Compression compression = Compression::lz4;
   int zstd_level = 1;   // 1 (fast) .. 19; negative levels are zstd's "fast" modes
   std::string profile;  // Header.profile; "" = no well-known profile

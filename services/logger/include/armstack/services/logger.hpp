@@ -4,6 +4,7 @@
 // and reports its losses in its health detail.
 #include <string>
 
+#include "armstack/log/mcap_writer.hpp"
 #include "armstack/runtime/service.hpp"
 
 namespace armstack::services {
@@ -14,7 +15,7 @@ struct LoggerOptions {
   std::string exclude;
   double split_size_mb = 0;
   double split_duration_s = 0;
-  std::string compression = "lz4";  // lz4, zstd or none (log::compression_named)
+  log::Compression compression = log::Compression::lz4;
 };
 
 class Logger : public runtime::Service {
