@@ -7,6 +7,6 @@ if(NOT TARGET armstack::service_common)
 endif()
 
 add_executable(bench_latency bench_latency.cpp)
-target_link_libraries(bench_latency PRIVATE armstack_bench_support armstack::service_common armstack::launch nlohmann_json::nlohmann_json
+target_link_libraries(bench_latency PRIVATE armstack_bench_support armstack::service_common armstack::launch armstack::planning nlohmann_json::nlohmann_json
   Threads::Threads)
 armstack_warnings(bench_latency)

@@ -37,6 +37,7 @@
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -73,6 +74,8 @@
 #include "armstack/dds/topic.hpp"
 #include "armstack/launch/security.hpp"
 #include "armstack/launch/supervisor.hpp"
+#include "armstack/model/robot_kinematics.hpp"
+#include "armstack/planning/motion_planner.hpp"
 #include "armstack/runtime/child_process.hpp"
 #include "armstack/runtime/health.hpp"
 #include "armstack/runtime/stop.hpp"
@@ -94,6 +97,12 @@ constexpr int kWarmupGoals = 3;  // the first one moves from the start pose: not
 constexpr auto kGoalTimeout = 5s;
 constexpr auto kWarmupGoalTimeout = 15s;
 constexpr double kMoveDuration = 0.05;
+// The bench's goals alternate between these two targets (1 cm apart).
+constexpr double kTargets[2][3] = {{0.35, 0.25, 0.55}, {0.34, 0.25, 0.55}};
+// Issue 18's compute goal: a 2 s LIN goal (201 points) in <= 100 us of planner + ik.
+constexpr double kComputeGoalDuration = 2.0;
+constexpr double kComputeGoalUs = 100.0;
+constexpr int kComputeRepeats = 300;
 constexpr const char* kHopNames[kStackHops] = {"goal_to_planner", "planner_to_ik",
                                                "ik_to_controller"};
 
@@ -110,6 +119,7 @@ struct Options {
   // Also per_service_secure (DDS-Security), on a domain of its own beside
   // the plain per_service, with this process as its operator.
   bool secure = false;
+  bool compute_only = false;  // the stages' compute, no deployment
 };
 
 void usage(std::ostream& out) {
@@ -126,6 +136,8 @@ void usage(std::ostream& out) {
          "deployments)\n"
          "  --secure          also per_service_secure (DDS-Security) beside per_service; "
          "reports secure_ratio = secure e2e p50 / plain e2e p50\n"
+         "  --compute-only    only the planner's and the ik service's compute per goal (no "
+         "deployment)\n"
          "  --json            print one JSON object instead of a table\n";
 }
 
@@ -177,6 +189,8 @@ std::optional<Options> parse(int argc, char** argv, int& code) {
         o.time_limit_s = static_cast<double>(integer(a, value(i), 10, 86400));
       } else if (a == "--secure") {
         o.secure = true;
+      } else if (a == "--compute-only") {
+        o.compute_only = true;
       } else if (a == "--echo") {
         o.echo_domain = static_cast<uint32_t>(integer(a, value(i), 0, 230));
       } else if (a == "--help" || a == "-h") {
@@ -678,7 +692,8 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
     return pp.rtt_us.back() / 2;
   };
 
-  const armstack_Vec3 targets[2] = {{0.35, 0.25, 0.55}, {0.34, 0.25, 0.55}};
+  const armstack_Vec3 targets[2] = {{kTargets[0][0], kTargets[0][1], kTargets[0][2]},
+                                    {kTargets[1][0], kTargets[1][1], kTargets[1][2]}};
   Samples samples;
   int lost = 0, failed = 0, incomplete = 0, stamp_mismatch = 0;
   std::map<std::string, int> outcomes;
@@ -828,6 +843,67 @@ Json run_deployment(const dds::Participant& participant, const Paths& paths,
   return result;
 }
 
+// ---------------------------------------------------------------- compute
+
+// CPU time of the stages' own work on one goal, apart from transport: the planner's
+// MotionPlanner::plan (path, IK of every point, limit checks) and the ik service's
+// model::solve_path (the joint trajectory, from the Cartesian points as the message
+// carries them), the very calls the services make per goal. Thread CPU time
+// (CLOCK_THREAD_CPUTIME_ID), so a preempted run costs nothing extra; the two stages run
+// alternately, kComputeRepeats times each, and the medians are reported.
+double thread_cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) * 1e-3;
+}
+
+Json measure_compute(const config::RobotConfig& robot, double duration_s) {
+  const planning::MotionPlanner planner(robot);
+  const model::RobotKinematics& kinematics = planner.kinematics();
+  // From rest at the first target to the second, as the bench's goals go.
+  model::CartesianState at_start;
+  at_start.position = {kTargets[0][0], kTargets[0][1], kTargets[0][2]};
+  const auto start = kinematics.inverse(at_start, config::initial_positions(robot));
+  if (!start) throw std::runtime_error("compute: first target: " + start.error().message);
+  planning::MotionRequest request;
+  request.start = planning::StartState::at_rest(start->position);
+  request.target = {kTargets[1][0], kTargets[1][1], kTargets[1][2]};
+  request.motion = planning::Motion::lin;
+  request.law = planning::Law::quintic;
+  request.duration = duration_s;
+  std::vector<double> planner_us, ik_us;
+  size_t points = 0;
+  for (int r = 0; r < kComputeRepeats; ++r) {
+    const double t0 = thread_cpu_us();
+    const auto plan = planner.plan(request);
+    const double t1 = thread_cpu_us();
+    if (!plan) throw std::runtime_error("compute: plan: " + plan.error().message);
+    points = plan->times.size();
+    std::vector<model::CartesianState> path(points);
+    const double t2 = thread_cpu_us();
+    for (size_t i = 0; i < points; ++i) {
+      const auto row = static_cast<Eigen::Index>(i);
+      path[i].position = plan->p.row(row).transpose();
+      path[i].velocity = plan->v.row(row).transpose();
+      path[i].acceleration = plan->a.row(row).transpose();
+    }
+    model::JointPath joints;
+    const auto failure = model::solve_path(kinematics, path, request.start.q, joints);
+    const double t3 = thread_cpu_us();
+    if (failure) throw std::runtime_error("compute: solve_path: " + failure->error.message);
+    planner_us.push_back(t1 - t0);
+    ik_us.push_back(t3 - t2);
+  }
+  const double planner_p50 = percentile(planner_us, 0.5), ik_p50 = percentile(ik_us, 0.5);
+  const double total = planner_p50 + ik_p50;
+  return Json{{"duration_s", duration_s},
+              {"points", points},
+              {"planner_us", number(planner_p50, 1000)},
+              {"ik_us", number(ik_p50, 1000)},
+              {"total_us", number(total, 1000)},
+              {"per_point_ns", number(total * 1e3 / static_cast<double>(points))}};
+}
+
 // ---------------------------------------------------------------- output
 
 std::string cell(const Json& v, int decimals = 1) {
@@ -835,6 +911,16 @@ std::string cell(const Json& v, int decimals = 1) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", decimals, v.get<double>());
   return b;
+}
+
+void print_compute(const Json& c) {
+  for (const char* which : {"lin_2s", "bench_goal"}) {
+    std::printf("compute, %s (%s points): planner %s us + ik %s us = %s us\n", which,
+                cell(c[which]["points"], 0).c_str(), cell(c[which]["planner_us"]).c_str(),
+                cell(c[which]["ik_us"]).c_str(), cell(c[which]["total_us"]).c_str());
+  }
+  std::printf("goal: %s: %s\n", c["goal"].get<std::string>().c_str(),
+              c["goal_met"].get<bool>() ? "met" : "NOT met");
 }
 
 void print_table(const Json& out) {
@@ -897,6 +983,18 @@ void print_table(const Json& out) {
     std::printf("all_in_one e2e p50: %s us\n",
                 cell(out["deployments"]["all_in_one"]["e2e_p50_us"]).c_str());
   }
+  print_compute(out["compute"]);
+  for (const auto& [name, d] : out["deployments"].items()) {
+    if (!d.contains("transport_ratio_to_interleaved_spaced_floor")) continue;
+    std::printf("%-12s e2e p50 minus compute: %s us = %s x hops x spaced floor\n", name.c_str(),
+                cell(d["e2e_minus_compute_p50_us"]).c_str(),
+                cell(d["transport_ratio_to_interleaved_spaced_floor"], 2).c_str());
+  }
+  if (out.contains("all_in_one_goal_met")) {
+    std::printf("goal: %s (%s us): %s\n", out["all_in_one_goal"].get<std::string>().c_str(),
+                cell(out["all_in_one_bound_us"]).c_str(),
+                out["all_in_one_goal_met"].get<bool>() ? "met" : "NOT met");
+  }
   if (out.contains("secure_ratio")) {
     std::printf(
         "secure_ratio (per_service_secure e2e p50 / per_service e2e p50): %s (goal: <= 1.3)\n",
@@ -921,6 +1019,27 @@ int run(Options o) {
                 << (paths.source / "deploy").string() << "\n";
       return 1;
     }
+  }
+  // The stages' compute, on the robot the deployments run.
+  const config::RobotConfig robot =
+      config::load_deployment(paths.source / "deploy" / "per_service.pbtxt").robots.at(kRobot);
+  Json compute{{"lin_2s", measure_compute(robot, kComputeGoalDuration)},
+               {"bench_goal", measure_compute(robot, kMoveDuration)}};
+  const double compute_2s = compute["lin_2s"]["total_us"].get<double>();
+  const double compute_goal = compute["bench_goal"]["total_us"].get<double>();
+  compute["goal"] = "a 2 s LIN goal (201 points) costs <= 100 us of planner + ik compute";
+  compute["goal_met"] = compute_2s <= kComputeGoalUs;
+  compute["method"] =
+      "MotionPlanner::plan and model::solve_path in this process, thread CPU time, median of " +
+      std::to_string(kComputeRepeats) + " alternating runs";
+  if (!o.json) {
+    std::cerr << "compute: 2 s LIN goal " << compute_2s << " us, bench goal " << compute_goal
+              << " us (planner + ik)\n";
+  }
+  if (o.compute_only) {
+    if (o.json) std::cout << Json{{"compute", compute}}.dump() << std::endl;
+    if (!o.json) print_compute(compute);
+    return 0;
   }
   // Signals first, before any thread exists (DDS's included).
   runtime::StopSource stop;
@@ -1045,6 +1164,30 @@ int run(Options o) {
     out["interleaved_goal"] =
         "per_service e2e p50 <= 1.3 x hops x the one-way spaced floor pinged between its goals";
     out["interleaved_goal_met"] = r <= 1.3;
+  }
+  // Transport alone: the e2e minus the stages' compute for the bench's goal.
+  for (auto& [name, d] : deployments.items()) {
+    if (!d["e2e_p50_us"].is_number() ||
+        !d["interleaved_spaced_floor"]["one_way_p50_us"].is_number()) {
+      continue;
+    }
+    const double spaced = d["interleaved_spaced_floor"]["one_way_p50_us"].get<double>();
+    const double e2e = d["e2e_p50_us"].get<double>();
+    d["e2e_minus_compute_p50_us"] = number(e2e - compute_goal);
+    d["transport_ratio_to_interleaved_spaced_floor"] =
+        number((e2e - compute_goal) / (kStackHops * spaced), 1000);
+  }
+  out["compute"] = compute;
+  // The all_in_one goal: one spaced hop + the compute + 50 us.
+  if (deployments.contains("all_in_one") && deployments["all_in_one"]["e2e_p50_us"].is_number()) {
+    const auto& d = deployments["all_in_one"];
+    const double bound =
+        d["interleaved_spaced_floor"]["one_way_p50_us"].get<double>() + compute_goal + 50.0;
+    out["all_in_one_bound_us"] = number(bound);
+    out["all_in_one_goal"] =
+        "all_in_one e2e p50 <= one spaced hop (pinged between its goals) + the bench goal's "
+        "compute + 50 us";
+    out["all_in_one_goal_met"] = d["e2e_p50_us"].get<double>() <= bound;
   }
   if (deployments.contains("per_service_secure") && deployments.contains("per_service") &&
       deployments["per_service_secure"]["e2e_p50_us"].is_number() &&

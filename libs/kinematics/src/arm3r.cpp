@@ -306,15 +306,29 @@ std::optional<Error> validate_all(const Arm3RGeometry& g, const Arm3RIkRequest& 
   return detail::check_limits(limits, kJointNames);
 }
 
+// The target's frame and both base sides: everything the four branches share.
+struct SharedSolve {
+  TargetFrame frame;
+  BaseSide sides[2];  // front, back
+  [[nodiscard]] const BaseSide& side(Base base) const { return sides[base == Base::front ? 0 : 1]; }
+};
+
+SharedSolve shared_solve(const Arm3RGeometry& g, const Arm3RIkRequest& req, double seed_yaw) {
+  SharedSolve s{make_frame(g, req, seed_yaw), {}};
+  s.sides[0] = base_side(g, s.frame, true);
+  s.sides[1] = base_side(g, s.frame, false);
+  return s;
+}
+
 Expected<Arm3RIkResult> solve_all_impl(const Arm3RGeometry& g, const Arm3RIkRequest& req,
-                                       const JointLimits3* limits, bool drop, double seed_yaw) {
-  const TargetFrame f = make_frame(g, req, seed_yaw);
+                                       const JointLimits3* limits, bool drop,
+                                       const SharedSolve& shared) {
+  const TargetFrame& f = shared.frame;
   Arm3RIkResult result;
   result.base_yaw_free = f.on_axis;
   std::optional<BranchFailure> best;
-  const BaseSide sides[2] = {base_side(g, f, true), base_side(g, f, false)};
   for (const Arm3RBranch& b : kArm3RBranches) {
-    BranchOutcome o = solve_branch(g, req, f, sides[b.base == Base::front ? 0 : 1], b.sigma);
+    BranchOutcome o = solve_branch(g, req, f, shared.side(b.base), b.sigma);
     if (!o.ok) {
       if (!best || better_failure(o.failure, *best)) best = o.failure;
       continue;
@@ -455,7 +469,8 @@ Expected<Arm3RIkResult> arm3r_solve_all(const Arm3RGeometry& g, const Arm3RIkReq
                                         const JointLimits3* limits,
                                         const Arm3RSolveOptions& options) {
   if (auto e = validate_all(g, req, limits)) return std::move(*e);
-  return solve_all_impl(g, req, limits, options.drop_out_of_limits, req.seed_yaw);
+  return solve_all_impl(g, req, limits, options.drop_out_of_limits,
+                        shared_solve(g, req, req.seed_yaw));
 }
 
 namespace {
@@ -502,13 +517,17 @@ Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RI
     // Positions of every branch, rates of the nearest only: the rates cost as
     // much as the positions, and a path needs one branch per point. If the
     // nearest branch has no rates, the full search below says why.
+    // The frame and base sides depend on the position alone: the rates pass
+    // reuses them (the same numbers, computed once).
     Arm3RIkRequest positions_only = req;
     positions_only.velocity.reset();
     positions_only.acceleration.reset();
-    auto all = solve_all_impl(g, positions_only, nullptr, false, current[0]);
+    const SharedSolve shared = shared_solve(g, positions_only, current[0]);
+    auto all = solve_all_impl(g, positions_only, nullptr, false, shared);
     if (all) {
       if (auto best = nearest_of(all->solutions, current, limits, first_violation)) {
-        BranchOutcome o = solve_branch(g, req, make_frame(g, req, current[0]), best->branch);
+        BranchOutcome o =
+            solve_branch(g, req, shared.frame, shared.side(best->branch.base), best->branch.sigma);
         if (o.ok) {
           o.solution.q = best->q;
           return o.solution;
@@ -517,7 +536,7 @@ Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RI
     }
     first_violation.reset();
   }
-  auto all = solve_all_impl(g, req, nullptr, false, current[0]);
+  auto all = solve_all_impl(g, req, nullptr, false, shared_solve(g, req, current[0]));
   if (!all) return all.error();
   auto best = nearest_of(all->solutions, current, limits, first_violation);
   if (!best) {

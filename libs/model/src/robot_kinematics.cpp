@@ -18,8 +18,9 @@ class Arm3RKinematics final : public RobotKinematics {
     return kinematics::arm3r_forward(geometry_, Eigen::Vector3d(q.head<3>()));
   }
 
-  [[nodiscard]] kinematics::Expected<JointState> inverse(
-      const CartesianState& target, const Eigen::VectorXd& current) const override {
+  [[nodiscard]] std::optional<kinematics::Error> inverse_into(const CartesianState& target,
+                                                              const Eigen::VectorXd& current,
+                                                              JointState& out) const override {
     kinematics::Arm3RIkRequest request;
     request.position = target.position;
     request.velocity = target.velocity;
@@ -28,7 +29,10 @@ class Arm3RKinematics final : public RobotKinematics {
     auto solution = kinematics::arm3r_solve_nearest(geometry_, request,
                                                     Eigen::Vector3d(current.head<3>()), &limits_);
     if (!solution) return solution.error();
-    return JointState{solution->q, solution->qd, solution->qdd};
+    out.position = solution->q;
+    out.velocity = solution->qd;
+    out.acceleration = solution->qdd;
+    return std::nullopt;
   }
 
   [[nodiscard]] kinematics::Expected<IkAnswer> solve_all(const IkQuery& query) const override {
@@ -68,15 +72,19 @@ class FiveBarKinematics final : public RobotKinematics {
     return Eigen::Vector3d(fk->xy.x(), fk->xy.y(), 0.0);
   }
 
-  [[nodiscard]] kinematics::Expected<JointState> inverse(const CartesianState& target,
-                                                         const Eigen::VectorXd&) const override {
+  [[nodiscard]] std::optional<kinematics::Error> inverse_into(const CartesianState& target,
+                                                              const Eigen::VectorXd&,
+                                                              JointState& out) const override {
     kinematics::FiveBarIkRequest request;
     request.position = target.position.head<2>();
     request.velocity = Eigen::Vector2d(target.velocity.head<2>());
     request.acceleration = Eigen::Vector2d(target.acceleration.head<2>());
     auto solution = kinematics::fivebar_solve(geometry_, request, mode_, &limits_);
     if (!solution) return solution.error();
-    return JointState{solution->q, solution->qd, solution->qdd};
+    out.position = solution->q;
+    out.velocity = solution->qd;
+    out.acceleration = solution->qdd;
+    return std::nullopt;
   }
 
   [[nodiscard]] kinematics::Expected<IkAnswer> solve_all(const IkQuery& query) const override {
@@ -108,6 +116,37 @@ class FiveBarKinematics final : public RobotKinematics {
 };
 
 }  // namespace
+
+kinematics::Expected<JointState> RobotKinematics::inverse(const CartesianState& target,
+                                                          const Eigen::VectorXd& current) const {
+  JointState out;
+  if (auto e = inverse_into(target, current, out)) return std::move(*e);
+  return out;
+}
+
+std::optional<PathFailure> solve_path(const RobotKinematics& kinematics,
+                                      std::span<const CartesianState> path,
+                                      const Eigen::VectorXd& seed, JointPath& out) {
+  const auto dof = static_cast<size_t>(kinematics.dof());
+  out.positions.resize(path.size() * dof);
+  out.velocities.resize(path.size() * dof);
+  out.accelerations.resize(path.size() * dof);
+  JointState solution{seed, seed, seed};  // sized once; every point reuses it
+  Eigen::VectorXd current = seed;
+  for (size_t i = 0; i < path.size(); ++i) {
+    if (auto e = kinematics.inverse_into(path[i], current, solution)) {
+      return PathFailure{i, std::move(*e)};
+    }
+    current = solution.position;
+    for (size_t j = 0; j < dof; ++j) {
+      const auto jj = static_cast<Eigen::Index>(j);
+      out.positions[i * dof + j] = solution.position[jj];
+      out.velocities[i * dof + j] = solution.velocity[jj];
+      out.accelerations[i * dof + j] = solution.acceleration[jj];
+    }
+  }
+  return std::nullopt;
+}
 
 std::unique_ptr<RobotKinematics> make_kinematics(const config::RobotConfig& robot) {
   if (robot.kind == config::RobotKind::five_bar) return std::make_unique<FiveBarKinematics>(robot);

@@ -236,6 +236,7 @@ kinematics::Expected<PlannedMotion> MotionPlanner::sample(const MotionRequest& r
                    duration);
   }
   Eigen::VectorXd q = request.start.q, x, xd, xdd;
+  model::JointState solution{q, q, q};  // reused by every point: no allocation per point
   for (Eigen::Index i = 0; i < count; ++i) {
     const double t = duration * static_cast<double>(i) / static_cast<double>(intervals);
     m.times[static_cast<size_t>(i)] = t;
@@ -252,18 +253,17 @@ kinematics::Expected<PlannedMotion> MotionPlanner::sample(const MotionRequest& r
       if (i == intervals) {  // exactly at the goal and at rest (a trapezoid ends at -a_max)
         c = {request.target, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
       }
-      const auto solution = kinematics_->inverse(c, q);
-      if (!solution) {
-        Error e = solution.error();
+      if (auto failure = kinematics_->inverse_into(c, q, solution)) {
+        Error e = std::move(*failure);
         e.message = fmt::format("path point at t = {:.3f} s ({}, {}, {}) m: {}", t,
                                 readable(c.position.x()), readable(c.position.y()),
                                 readable(c.position.z()), e.message);
         return e;
       }
-      q = solution->position;
-      m.q.row(i) = solution->position.transpose();
-      m.qd.row(i) = solution->velocity.transpose();
-      m.qdd.row(i) = solution->acceleration.transpose();
+      q = solution.position;
+      m.q.row(i) = solution.position.transpose();
+      m.qd.row(i) = solution.velocity.transpose();
+      m.qdd.row(i) = solution.acceleration.transpose();
       m.p.row(i) = c.position.transpose();
       m.v.row(i) = c.velocity.transpose();
       m.a.row(i) = c.acceleration.transpose();

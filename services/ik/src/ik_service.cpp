@@ -100,40 +100,33 @@ void IkService::convert(const armstack_CartesianTrajectory& trajectory) {
       return refuse(fmt::format("point {}: time {:g} s; times must start at 0 and increase", i, t));
     }
   }
-  std::vector<double> times(n), positions(n * dof), velocities(n * dof), accelerations(n * dof);
   // The planner's seed makes this the same branch it validated; without
   // one, start from where the arm is.
-  Eigen::VectorXd q;
+  Eigen::VectorXd seed;
   if (trajectory.start_joints._length == dof) {
-    q = Eigen::Map<const Eigen::VectorXd>(trajectory.start_joints._buffer,
-                                          static_cast<Eigen::Index>(dof));
+    seed = Eigen::Map<const Eigen::VectorXd>(trajectory.start_joints._buffer,
+                                             static_cast<Eigen::Index>(dof));
   } else {
     joint_states_.update();
-    q = joint_states_.positions();
+    seed = joint_states_.positions();
   }
+  std::vector<double> times(n);
+  std::vector<model::CartesianState> path(n);
   for (uint32_t i = 0; i < n; ++i) {
     const armstack_CartesianPoint& p = trajectory.points._buffer[i];
-    model::CartesianState state;
-    state.position = {p.position.x, p.position.y, p.position.z};
-    state.velocity = {p.velocity.x, p.velocity.y, p.velocity.z};
-    state.acceleration = {p.acceleration.x, p.acceleration.y, p.acceleration.z};
-    const auto solution = kinematics_->inverse(state, q);
-    if (!solution) {
-      const std::string text = fmt::format("point {} at t = {:.3f} s: {}", i, p.time_from_start_s,
-                                           solution.error().message);
-      log_->warn("goal {} rejected: {}", trajectory.goal_id, text);
-      status_.publish(trajectory.goal_id, armstack_GOAL_REJECTED, reason_for(solution.error().code),
-                      text);
-      return;
-    }
-    q = solution->position;
     times[i] = p.time_from_start_s;
-    for (size_t j = 0; j < dof; ++j) {
-      const auto jj = static_cast<Eigen::Index>(j);
-      positions[i * dof + j] = solution->position[jj];
-      velocities[i * dof + j] = solution->velocity[jj];
-      accelerations[i * dof + j] = solution->acceleration[jj];
-    }
+    path[i].position = {p.position.x, p.position.y, p.position.z};
+    path[i].velocity = {p.velocity.x, p.velocity.y, p.velocity.z};
+    path[i].acceleration = {p.acceleration.x, p.acceleration.y, p.acceleration.z};
+  }
+  model::JointPath joints;
+  if (auto failure = model::solve_path(*kinematics_, path, seed, joints)) {
+    const std::string text = fmt::format("point {} at t = {:.3f} s: {}", failure->point,
+                                         times[failure->point], failure->error.message);
+    log_->warn("goal {} rejected: {}", trajectory.goal_id, text);
+    status_.publish(trajectory.goal_id, armstack_GOAL_REJECTED, reason_for(failure->error.code),
+                    text);
+    return;
   }
   const auto borrow = [](dds_sequence_double& seq, std::vector<double>& v) {
     seq._buffer = v.data();
@@ -147,9 +140,9 @@ void IkService::convert(const armstack_CartesianTrajectory& trajectory) {
   out.plan_seq = trajectory.plan_seq;
   out.joint_count = static_cast<uint32_t>(dof);
   borrow(out.time_from_start_s, times);
-  borrow(out.positions, positions);
-  borrow(out.velocities, velocities);
-  borrow(out.accelerations, accelerations);
+  borrow(out.positions, joints.positions);
+  borrow(out.velocities, joints.velocities);
+  borrow(out.accelerations, joints.accelerations);
   joint_.write(out);
   log_->info("goal {}: {} joint points published", trajectory.goal_id, n);
 }

@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
 
 #include "kinematics_test_support.hpp"
 
@@ -444,6 +448,36 @@ TEST(Arm3RErrors, ToStringNamesEveryCode) {
   Expected<int> e = Error{ErrorCode::singular, "x"};
   EXPECT_THROW((void)e.value(), BadExpectedAccess);
   EXPECT_EQ(e.value_or(3), 3);
+}
+
+// wrap_angle's one-turn shortcut must give the very number std::remainder
+// does: every joint angle of every solve goes through it.
+TEST(Angles, WrapAngleIsBitIdenticalToRemainder) {
+  const auto reference = [](double a) {
+    if (a > -kPi && a <= kPi) return a;
+    double w = std::remainder(a, 2.0 * kPi);
+    if (w <= -kPi) w += 2.0 * kPi;
+    return w;
+  };
+  std::vector<double> angles;
+  for (const double edge : {kPi, 2 * kPi, 3 * kPi, 4 * kPi, 5 * kPi}) {
+    for (const double sign : {1.0, -1.0}) {
+      double a = sign * edge;
+      for (int step = 0; step < 4; ++step) a = std::nextafter(a, 0.0);
+      for (int step = 0; step < 9; ++step, a = std::nextafter(a, sign * 100.0)) {
+        angles.push_back(a);
+      }
+    }
+  }
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> turns(-12.0, 12.0);
+  for (int i = 0; i < 1000000; ++i) angles.push_back(turns(rng));
+  for (const double a : angles) {
+    const double got = wrap_angle(a);
+    ASSERT_EQ(std::bit_cast<uint64_t>(got), std::bit_cast<uint64_t>(reference(a)))
+        << std::hexfloat << a;
+    ASSERT_TRUE(got > -kPi && got <= kPi) << std::hexfloat << a;
+  }
 }
 
 }  // namespace

@@ -12,7 +12,17 @@ inline double wrap_angle(double a) noexcept {
   // Most angles are wrapped already; std::remainder (exact, but slow) would
   // return them unchanged.
   if (a > -std::numbers::pi && a <= std::numbers::pi) return a;
-  double w = std::remainder(a, kTwoPi);  // [-pi, pi]
+  // One turn off (a branch's yaw + pi, a difference of two wrapped angles):
+  // within [pi, 4 pi] the subtraction is exact (Sterbenz), so this is the
+  // very number std::remainder returns.
+  double w = 0;
+  if (a > 0 && a < 3 * std::numbers::pi) {
+    w = a - kTwoPi;
+  } else if (a < 0 && a > -3 * std::numbers::pi) {
+    w = -(-a - kTwoPi);  // not a + 2 pi: -2 pi must give -0, as std::remainder does
+  } else {
+    w = std::remainder(a, kTwoPi);  // [-pi, pi]
+  }
   if (w <= -std::numbers::pi) w += kTwoPi;
   return w;
 }

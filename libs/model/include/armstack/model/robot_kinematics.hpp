@@ -1,6 +1,9 @@
 #pragma once
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
+#include <span>
+#include <vector>
 
 #include "armstack/config/robot.hpp"
 #include "armstack/kinematics/arm3r.hpp"
@@ -29,8 +32,12 @@ class RobotKinematics {
   // Joint position, velocity and acceleration for a Cartesian state, on the
   // branch nearest to `current` (3R) or the configured working mode (five-bar),
   // within the config's joint limits.
-  [[nodiscard]] virtual kinematics::Expected<JointState> inverse(
-      const CartesianState& target, const Eigen::VectorXd& current) const = 0;
+  [[nodiscard]] kinematics::Expected<JointState> inverse(const CartesianState& target,
+                                                         const Eigen::VectorXd& current) const;
+  // The same into `out`, whose vectors are reused: no allocation once they
+  // have dof() entries (a path solves hundreds of points per goal).
+  [[nodiscard]] virtual std::optional<kinematics::Error> inverse_into(
+      const CartesianState& target, const Eigen::VectorXd& current, JointState& out) const = 0;
   // End-effector position, velocity and acceleration of a moving joint state
   // (J qd and J qdd + Jdot qd).
   [[nodiscard]] virtual kinematics::Expected<CartesianState> forward_state(
@@ -40,5 +47,23 @@ class RobotKinematics {
 };
 
 std::unique_ptr<RobotKinematics> make_kinematics(const config::RobotConfig& robot);
+
+// Joint values along a path, point after point: entry [i * dof + j] is joint
+// j at point i, as the joint trajectory message lays them out.
+struct JointPath {
+  std::vector<double> positions, velocities, accelerations;
+};
+
+struct PathFailure {
+  size_t point = 0;
+  kinematics::Error error;
+};
+
+// Every point of `path` on the branch nearest the point before it (the first:
+// nearest `seed`), so that the joint path is continuous. The first point that
+// has no solution ends it.
+[[nodiscard]] std::optional<PathFailure> solve_path(const RobotKinematics& kinematics,
+                                                    std::span<const CartesianState> path,
+                                                    const Eigen::VectorXd& seed, JointPath& out);
 
 }  // namespace armstack::model
