@@ -503,6 +503,40 @@ std::optional<Arm3RSolution> nearest_of(FixedList<Arm3RSolution, 4>& all,
 }
 }  // namespace
 
+namespace {
+// A path point: the branch `current` is on, alone, when it is provably the
+// nearest. Each other branch differs from it by pi in yaw (the other base
+// side) or by theta -> -theta (the other sigma), so by the triangle inequality
+// it lies at least D - d from `current`, where d is this branch's distance
+// and D that separation: 2 d < D makes this one strictly nearest, the very
+// answer of the full search. Otherwise (near a stretched or folded elbow,
+// out of reach or limits, singular rates) nullopt, and the full search runs.
+std::optional<Arm3RSolution> solve_tracked(const Arm3RGeometry& g, const Arm3RIkRequest& req,
+                                           const Eigen::Vector3d& current,
+                                           const JointLimits3* limits) {
+  const TargetFrame f = make_frame(g, req, current[0]);
+  const bool front = angle_distance(f.yaw_front, current[0]) <= kPi / 2;
+  const int sigma = wrap_angle(current[2]) > 0 ? -1 : +1;  // sigma = -sign(theta)
+  BranchOutcome o = solve_branch(g, req, f, base_side(g, f, front), sigma);
+  if (!o.ok) return std::nullopt;
+  Eigen::Vector3d q = o.solution.q;
+  if (limits) {
+    if (detail::fit_into_limits(q, *limits, current)) return std::nullopt;
+  } else {
+    for (int i = 0; i < 3; ++i) q[i] = current[i] + wrap_angle(q[i] - current[i]);
+  }
+  const double d = (q - current).norm();
+  const double theta = std::abs(o.solution.q[2]);  // wrapped: in [0, pi]
+  const double separation = std::min(kPi, std::min(2 * theta, 2 * kPi - 2 * theta));
+  // The other branches' angles come from their own atan2 and acos: allow
+  // for their rounding, far above it and far below a path step.
+  constexpr double kRoundingMargin = 1e-6;
+  if (!(2 * d + kRoundingMargin < separation)) return std::nullopt;
+  o.solution.q = q;
+  return o.solution;
+}
+}  // namespace
+
 Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RIkRequest& req,
                                             const Eigen::Vector3d& current,
                                             const JointLimits3* limits) {
@@ -512,6 +546,7 @@ Expected<Arm3RSolution> arm3r_solve_nearest(const Arm3RGeometry& g, const Arm3RI
         ErrorCode::invalid_input,
         "current configuration " + detail::describe_vector(current) + " is not finite");
   }
+  if (auto tracked = solve_tracked(g, req, current, limits)) return std::move(*tracked);
   std::optional<std::pair<int, double>> first_violation;  // joint, angle
   if (req.velocity) {
     // Positions of every branch, rates of the nearest only: the rates cost as

@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -478,6 +481,72 @@ TEST(Angles, WrapAngleIsBitIdenticalToRemainder) {
         << std::hexfloat << a;
     ASSERT_TRUE(got > -kPi && got <= kPi) << std::hexfloat << a;
   }
+}
+
+// The nearest-branch solve takes a shortcut on a path (the branch `current`
+// is on, alone, when it is provably nearest). Its answers must be the full
+// search's to the last bit: nearest of arm3r_solve_all's branches after
+// fitting, rates from arm3r_solve on that branch, as the header documents.
+TEST(Arm3RNearest, PathShortcutGivesTheFullSearchAnswerBitForBit) {
+  const auto bits = [](const Eigen::Vector3d& v) {
+    return std::array<uint64_t, 3>{std::bit_cast<uint64_t>(v[0]), std::bit_cast<uint64_t>(v[1]),
+                                   std::bit_cast<uint64_t>(v[2])};
+  };
+  const JointLimits3 limits{{-2.9, -1.2, -2.8}, {2.9, 2.2, 2.8}};
+  test::Rng rng(20261224);
+  long compared = 0, with_limits = 0;
+  for (long n = 0; n < 200000; ++n) {
+    const Arm3RGeometry& g = n % 2 == 0 ? kArm : kEqualArm;
+    const JointLimits3* lim = n % 3 == 0 ? &limits : nullptr;
+    const Eigen::Vector3d q_true(rng.angle(), rng.angle(), rng.angle());
+    // Mostly a path step away (the shortcut's case), sometimes anywhere.
+    const double step = n % 5 == 0 ? kPi : 0.02;
+    const Eigen::Vector3d current = q_true + rng.vec3(-step, step);
+    Arm3RIkRequest req{arm3r_forward(g, q_true)};
+    req.velocity = rng.vec3(-0.5, 0.5);
+    req.acceleration = rng.vec3(-2.0, 2.0);
+    req.seed_yaw = current[0];
+    Arm3RIkRequest positions = req;
+    positions.velocity.reset();
+    positions.acceleration.reset();
+    const auto all = arm3r_solve_all(g, positions);
+    const auto got = arm3r_solve_nearest(g, req, current, lim);
+    if (!all) {
+      ASSERT_FALSE(got.has_value());
+      continue;
+    }
+    std::optional<Arm3RSolution> best;
+    double best_dist = std::numeric_limits<double>::infinity();
+    for (const Arm3RSolution& s : all->solutions) {
+      Eigen::Vector3d q = s.q;
+      bool fits = true;
+      for (int i = 0; i < 3; ++i) {
+        if (lim) {
+          fits = fits && fit_angle_into_limits(q[i], lim->lower[i], lim->upper[i], current[i]);
+        } else {
+          q[i] = current[i] + wrap_angle(q[i] - current[i]);
+        }
+      }
+      if (!fits) continue;
+      if (const double d = (q - current).norm(); d < best_dist) {
+        best_dist = d;
+        best = s;
+        best->q = q;
+      }
+    }
+    if (!best) continue;  // the full search then reports the limits
+    const auto rates = arm3r_solve(g, req, best->branch);
+    if (!rates) continue;  // the full search then looks further: not the shortcut's case
+    ASSERT_TRUE(got.has_value()) << got.error().message;
+    ASSERT_EQ(got->branch, best->branch) << n;
+    ASSERT_EQ(bits(got->q), bits(best->q)) << n;
+    ASSERT_EQ(bits(got->qd), bits(rates->qd)) << n;
+    ASSERT_EQ(bits(got->qdd), bits(rates->qdd)) << n;
+    ++compared;
+    if (lim) ++with_limits;
+  }
+  EXPECT_GT(compared, 150000);
+  EXPECT_GT(with_limits, 30000);
 }
 
 }  // namespace
