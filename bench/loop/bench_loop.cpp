@@ -24,13 +24,20 @@
 // control log. A bare loop runs beside each move: what the host did to a 1 kHz
 // thread meanwhile (its jitter p99 and its longest period).
 //
-// Usage: bench_loop [--json] [--seconds N] [--tracking-runs N] [--domain D]
+// Rounds: --rounds times (idle, loaded), alternated, so that drift in the host hits
+// every phase; the goal takes each loop's median ratio over the rounds and its
+// overruns summed over them against the bare loop's.
+//
+// Usage: bench_loop [--json] [--seconds N] [--rounds N] [--tracking-runs N] [--domain D]
 #include <fcntl.h>
 #include <sched.h>
 
 #include <CLI/CLI.hpp>
+#include <limits>
 #include <map>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "armstack/bench/support.hpp"
 #include "armstack/dds/entity.hpp"
@@ -47,7 +54,8 @@ namespace {
 
 struct Options {
   bool json = false;
-  int seconds = 60;
+  int seconds = 20;
+  int rounds = 3;  // idle and loaded phases, alternated; the ratios are medians over rounds
   int tracking_runs = 3;
   std::optional<uint32_t> domain;
   int bare_loop_seconds = 0;  // hidden: be the bare loop
@@ -374,9 +382,19 @@ void print_table(const Json& out) {
   for (const auto& [phase, loops] : out["phases"].items()) {
     for (const char* loop : {"controller", "motor_driver"}) {
       if (!loops.contains(loop)) continue;
-      std::printf("  %-7s %-13s jitter p99 / bare %.2f, overruns %.0f vs bare %.0f\n",
-                  phase.c_str(), loop, at(loops[loop], {"jitter_p99_ratio_to_bare"}),
-                  at(loops[loop], {"overruns"}), at(loops, {"bare_loop", "overruns"}));
+      std::string each;
+      if (loops[loop].contains("jitter_p99_ratio_each_round")) {
+        for (const auto& r : loops[loop]["jitter_p99_ratio_each_round"]) {
+          char b[32];
+          std::snprintf(b, sizeof b, "%s%.2f", each.empty() ? "" : " ", r.get<double>());
+          each += b;
+        }
+      }
+      std::printf(
+          "  %-7s %-13s jitter p99 / bare %.2f (median; rounds: %s), overruns %.0f vs bare %.0f "
+          "(all rounds)\n",
+          phase.c_str(), loop, at(loops[loop], {"jitter_p99_ratio_to_bare"}), each.c_str(),
+          at(loops[loop], {"overruns_all_rounds"}), at(loops[loop], {"bare_overruns_all_rounds"}));
     }
   }
   if (!out.contains("tracking")) return;
@@ -406,33 +424,58 @@ int run(const Options& o) {
       "supervisor (--realtime auto; planner and ik idle), statistics from their last health "
       "sample; jitter = |period - 1000 us|; cpu from /proc utime+stime; "
       "bare_loop = the same FixedRateLoop with no DDS and no work, run alongside as the peer";
-  Json phases = Json::object();
-  bool met = true;
-  for (const std::string phase : {"idle", "loaded"}) {
-    phases[phase] = run_phase(phase, o, domain, paths, stop);
-    for (const char* loop : {"controller", "motor_driver"}) {
-      const Json& l = phases[phase].contains(loop) ? phases[phase][loop] : Json::object();
-      const double jitter = at(l, {"jitter_us", "p99"});
-      const double bare = at(phases[phase], {"bare_loop", "jitter_us", "p99"});
-      const double overruns = at(l, {"overruns"});
-      const double bare_overruns = at(phases[phase], {"bare_loop", "overruns"});
-      // The goal is relative to the bare loop beside it: the host's own
-      // wake-up latency and stalls are not the loop's.
-      const bool loop_met = std::isfinite(jitter) && std::isfinite(bare) && bare > 0 &&
-                            jitter <= 1.1 * bare && std::isfinite(overruns) &&
-                            overruns <= std::ceil(1.1 * bare_overruns);
-      if (std::isfinite(jitter) && std::isfinite(bare) && bare > 0) {
-        phases[phase][loop]["jitter_p99_ratio_to_bare"] = number(jitter / bare, 1000);
+  // Each ratio compares p99s of a few tens of us that a single phase moves
+  // by a few us: rounds of (idle, loaded) alternate, and the goal takes the
+  // median ratio over the rounds and the overruns summed over them.
+  Json rounds = Json::array();
+  std::map<std::string, std::vector<double>> ratios;  // "phase/loop" -> ratio per round
+  std::map<std::string, double> overruns, bare_overruns;
+  for (int r = 0; r < o.rounds && !stop.stop_requested(); ++r) {
+    Json round = Json::object();
+    for (const std::string phase : {"idle", "loaded"}) {
+      round[phase] = run_phase(phase, o, domain, paths, stop);
+      for (const char* loop : {"controller", "motor_driver"}) {
+        const std::string key = phase + "/" + loop;
+        const Json& l = round[phase].contains(loop) ? round[phase][loop] : Json::object();
+        const double jitter = at(l, {"jitter_us", "p99"});
+        const double bare = at(round[phase], {"bare_loop", "jitter_us", "p99"});
+        // Relative to the bare loop beside it: the host's own wake-up
+        // latency and stalls are not the loop's.
+        const double ratio = std::isfinite(jitter) && std::isfinite(bare) && bare > 0
+                                 ? jitter / bare
+                                 : std::numeric_limits<double>::infinity();
+        round[phase][loop]["jitter_p99_ratio_to_bare"] = number(ratio, 1000);
+        ratios[key].push_back(ratio);
+        overruns[key] += at(l, {"overruns"});
+        bare_overruns[key] += at(round[phase], {"bare_loop", "overruns"});
       }
-      phases[phase][loop]["goal_met"] = loop_met;
-      met = met && loop_met;
+      if (stop.stop_requested()) break;
     }
-    if (stop.stop_requested()) break;
+    rounds.push_back(round);
   }
+  // The summary: the last round's figures, with the goal's medians and sums.
+  Json phases = rounds.empty() ? Json::object() : rounds.back();
+  bool met = !rounds.empty();
+  for (auto& [key, v] : ratios) {
+    const std::string phase = key.substr(0, key.find('/')), loop = key.substr(key.find('/') + 1);
+    const double median = percentile(v, 0.5);
+    Json& l = phases[phase][loop];
+    l["jitter_p99_ratio_to_bare"] = number(median, 1000);
+    l["jitter_p99_ratio_each_round"] = v;
+    l["overruns_all_rounds"] = overruns[key];
+    l["bare_overruns_all_rounds"] = bare_overruns[key];
+    const bool loop_met = std::isfinite(median) && median <= 1.1 && std::isfinite(overruns[key]) &&
+                          overruns[key] <= std::ceil(1.1 * bare_overruns[key]);
+    l["goal_met"] = loop_met;
+    met = met && loop_met;
+  }
+  out["rounds"] = rounds;
+  out["round_count"] = rounds.size();
   out["phases"] = phases;
   out["goal"] =
-      "jitter p99 <= 1.1 x the bare loop's and overruns <= 1.1 x the bare loop's (rounded up), "
-      "controller and motor_driver, both phases";
+      "jitter p99 <= 1.1 x the bare loop's (median of the rounds' ratios) and overruns <= 1.1 x "
+      "the bare loop's (summed over the rounds, rounded up), controller and motor_driver, both "
+      "phases";
   out["goal_met"] = met;
   if (o.tracking_runs > 0 && !stop.stop_requested()) {
     out["tracking"] = run_tracking(o, domain, paths, stop);
@@ -457,8 +500,11 @@ int run_command_line(int argc, char** argv) {
       "bench_loop: 1 kHz loop period jitter and CPU, idle and with the other core loaded; "
       "tracking of a LIN move with and without injected stalls");
   app.add_flag("--json", o.json, "one JSON object on stdout");
-  app.add_option("--seconds", o.seconds, "length of each phase (default 60)")
+  app.add_option("--seconds", o.seconds, "length of each phase (default 20)")
       ->check(CLI::Range(1, 3600));
+  app.add_option("--rounds", o.rounds,
+                 "rounds of (idle, loaded) phases; the goal uses the median ratio (default 3)")
+      ->check(CLI::Range(1, 100));
   app.add_option("--tracking-runs", o.tracking_runs,
                  "LIN moves per stall setting for the tracking table (default 3; 0: none)")
       ->check(CLI::Range(0, 100));

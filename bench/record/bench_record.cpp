@@ -25,13 +25,15 @@
 // the Replayer of libs/replay) then republishes the file into another domain
 // and a raw reader here timestamps each arrival, --replay-repeats times for
 // each --replay-spin-us value (default 0, the Replayer's default of sleeping
-// only, 100 and 300). Error per consecutive pair of samples = |arrival interval -
+// only, 20, 50 and 100). Error per consecutive pair of samples = |arrival interval -
 // recorded interval|; the replayer's CPU time and its own account of how late
 // it sent each message (Replayer::timing, written to OUT) are reported per
-// spin. The peer,
-// from the same recording: |recorded interval - source-timestamp interval|,
-// how much DDS delivery from a live publisher to the recorder itself varies
-// the spacing on this machine (the replay adds its own sleeping on top).
+// spin. The peer, live delivery: before each round of replays the paced
+// publisher runs again straight to a raw reader here in the replays' domain,
+// error = |arrival interval - source-timestamp interval|, the same measure.
+// Goal: replay error p99 <= 1.5 x live delivery p99 (medians over the
+// rounds), met by the first --replay-spin-us setting that reaches it. Also
+// reported: |recorded interval - source interval| at the recorder itself.
 //
 // Usage: bench_record [--json] [--seconds S] [--repeats N] [--domain D]
 //                     [--replay-seconds S] [--replay-spin-us N,N,...]
@@ -270,7 +272,7 @@ void take_stamped(dds_entity_t reader, F&& fn) {
         const uint32_t size = ddsi_serdata_size(data[i]);
         const size_t len = std::min<size_t>(size, sizeof prefix);
         ddsi_serdata_to_ser(data[i], 0, len, prefix);
-        fn(armstack::recording::read_seq({prefix, len}, {}), size, now);
+        fn(armstack::recording::read_seq({prefix, len}, {}), size, now, infos[i].source_timestamp);
       }
       ddsi_serdata_unref(data[i]);
     }
@@ -283,7 +285,7 @@ struct RawReader {
   int64_t first = 0, last = 0;
   static void on_data(dds_entity_t reader, void* arg) {
     auto* self = static_cast<RawReader*>(arg);
-    take_stamped(reader, [self](std::optional<uint64_t> seq, uint32_t size, int64_t now) {
+    take_stamped(reader, [self](std::optional<uint64_t> seq, uint32_t size, int64_t now, int64_t) {
       if (seq) {
         if (self->last_seq != 0 && *seq > self->last_seq + 1) {
           self->lost += *seq - self->last_seq - 1;
@@ -369,24 +371,67 @@ nlohmann::ordered_json error_json(const std::vector<double>& errors_us) {
           {"max_us", percentile(errors_us, 1.0)}};
 }
 
-// Arrival time of each seq on kPacedTopic.
+// Arrival time and source timestamp of each seq on kPacedTopic.
+struct Arrival {
+  int64_t at = 0, source = 0;
+};
+
 struct ArrivalReader {
   std::mutex mutex;
-  std::map<uint64_t, int64_t> arrivals;
+  std::map<uint64_t, Arrival> arrivals;
   static void on_data(dds_entity_t reader, void* arg) {
     auto* self = static_cast<ArrivalReader*>(arg);
-    take_stamped(reader, [self](std::optional<uint64_t> seq, uint32_t, int64_t now) {
-      if (!seq) return;
-      std::lock_guard lock(self->mutex);
-      self->arrivals.emplace(*seq, now);
-    });
+    take_stamped(reader,
+                 [self](std::optional<uint64_t> seq, uint32_t, int64_t now, int64_t source) {
+                   if (!seq) return;
+                   std::lock_guard lock(self->mutex);
+                   self->arrivals.emplace(*seq, Arrival{now, source});
+                 });
+  }
+  // A reader of kPacedTopic on `participant` feeding this.
+  dds_entity_t attach(const armstack::dds::Participant& participant) {
+    const dds_entity_t topic = dds_create_topic(
+        participant.handle(), &armstack_bench_BenchPayload_desc, kPacedTopic, nullptr, nullptr);
+    dds_qos_t* q = bench_qos();
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, &ArrivalReader::on_data);
+    const dds_entity_t reader = dds_create_reader(participant.handle(), topic, q, l);
+    dds_delete_listener(l);
+    dds_delete_qos(q);
+    return reader;
   }
 };
+
+// Live delivery, the replay's peer: the paced 1 kHz publisher straight to a
+// raw reader here. Error per consecutive pair = |arrival interval - source
+// timestamp interval|, the same measure as a replay's against its recording.
+std::vector<double> live_delivery_once(const char* self, uint32_t domain, double seconds) {
+  ArrivalReader rx;
+  std::map<uint64_t, Arrival> arrivals;
+  {
+    armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
+    const dds_entity_t reader = rx.attach(participant);
+    wait_child(spawn(self, {"--publish-paced", std::to_string(domain), std::to_string(seconds)}));
+    std::this_thread::sleep_for(100ms);
+    (void)dds_delete(reader);  // waits for a listener still running
+    std::lock_guard lock(rx.mutex);
+    arrivals = std::move(rx.arrivals);
+  }
+  std::vector<double> errors_us;
+  for (auto it = arrivals.begin(); it != arrivals.end(); ++it) {
+    const auto next = std::next(it);
+    if (next == arrivals.end() || next->first != it->first + 1) continue;
+    const double arrived = static_cast<double>(next->second.at - it->second.at);
+    const double sent = static_cast<double>(next->second.source - it->second.source);
+    errors_us.push_back(std::abs(arrived - sent) * 1e-3);
+  }
+  return errors_us;
+}
 
 // One replay of `file` into `domain` with `spin_us` of busy-waiting: the
 // arrival time of each seq and the replayer's CPU time.
 struct ReplayRun {
-  std::map<uint64_t, int64_t> arrivals;
+  std::map<uint64_t, Arrival> arrivals;
   int exit_code = -1;  // the replayer's
   // The whole child: start-up, the Replayer's counting pass, waiting for the
   // reader and the drain included, so a little more than publishing alone.
@@ -398,14 +443,7 @@ ReplayRun replay_once(const char* self, uint32_t domain, long spin_us, const std
   ArrivalReader rx;
   ReplayRun run;
   armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
-  const dds_entity_t topic = dds_create_topic(
-      participant.handle(), &armstack_bench_BenchPayload_desc, kPacedTopic, nullptr, nullptr);
-  dds_qos_t* q = bench_qos();
-  dds_listener_t* l = dds_create_listener(&rx);
-  dds_lset_data_available(l, &ArrivalReader::on_data);
-  const dds_entity_t reader = dds_create_reader(participant.handle(), topic, q, l);
-  dds_delete_listener(l);
-  dds_delete_qos(q);
+  const dds_entity_t reader = rx.attach(participant);
   const std::string timing_file = file + ".timing.json";
   std::filesystem::remove(timing_file);
   const ChildExit replayer = wait_child(spawn(
@@ -477,15 +515,23 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
   std::map<long, SpinResult> by_spin;
   nlohmann::ordered_json runs = nlohmann::ordered_json::array();
   const uint32_t target = domain + 1;
+  std::vector<double> live_p50, live_p99;
   for (int k = 0; k < repeats; ++k) {
+    // The peer, in the same domain right before this round of replays.
+    const std::vector<double> live_us = live_delivery_once(self, target, seconds);
+    live_p50.push_back(percentile(live_us, 0.5));
+    live_p99.push_back(percentile(live_us, 0.99));
+    nlohmann::ordered_json live = error_json(live_us);
+    live["live_delivery"] = true;
+    runs.push_back(live);
     for (long spin : spins_us) {
       const ReplayRun run = replay_once(self, target, spin, file);
       std::vector<double> replay_us;
       for (const auto& [seq, recorded_ns] : pairs) {
         const auto a = run.arrivals.find(seq), b = run.arrivals.find(seq + 1);
         if (a == run.arrivals.end() || b == run.arrivals.end()) continue;
-        replay_us.push_back(std::abs(static_cast<double>(b->second - a->second) - recorded_ns) *
-                            1e-3);
+        replay_us.push_back(
+            std::abs(static_cast<double>(b->second.at - a->second.at) - recorded_ns) * 1e-3);
       }
       const double cpu_percent =
           recorded_seconds > 0 ? 100.0 * run.replayer_cpu_seconds / recorded_seconds : 0;
@@ -516,17 +562,25 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
   out["recorded"] = recorded.size();
   out["recorded_seconds"] = recorded_seconds;
   out["source_pacing_error"] = error_json(source_us);
-  nlohmann::ordered_json spins = nlohmann::ordered_json::array();
-  // Met by a setting when every one of its replays has a p99 under 200 us
-  // (the median alone would pass a setting that misses it one run in three).
-  std::optional<long> meets;
   const auto median = [](const std::vector<double>& v) { return percentile(v, 0.5); };
+  const double live = median(live_p99);
+  out["live_delivery_error"] = {{"p50_us", median(live_p50)},
+                                {"p99_us", live},
+                                {"p99_us_of_each_run", live_p99},
+                                {"method",
+                                 "the paced publisher straight to a raw reader, right before "
+                                 "each round of replays; |arrival - source interval|"}};
+  nlohmann::ordered_json spins = nlohmann::ordered_json::array();
+  // Issue 18's goal: replay error p99 <= 1.5 x the live delivery p99 of the
+  // same run, medians over the rounds; the first setting that meets it.
+  std::optional<long> meets;
   for (long spin : spins_us) {
     const SpinResult& r = by_spin[spin];
-    const bool met = r.all_received && !r.p99.empty() &&
-                     std::all_of(r.p99.begin(), r.p99.end(), [](double p) { return p < 200; });
+    const double ratio = median(r.p99) / live;
+    const bool met = r.all_received && std::isfinite(ratio) && ratio <= 1.5;
     if (met && !meets) meets = spin;
     spins.push_back({{"spin_us", spin},
+                     {"ratio_to_live_p99", std::round(ratio * 1000) / 1000},
                      {"p50_us", median(r.p50)},
                      {"p99_us", median(r.p99)},
                      {"max_us", median(r.max)},
@@ -534,11 +588,11 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
                      {"replayer_cpu_percent", median(r.cpu_percent)},
                      {"replayer_late_p99_us", median(r.late_p99)},
                      {"all_received", r.all_received},
-                     {"goal_met_median", r.all_received && median(r.p99) < 200},
-                     {"goal_met_every_run", met}});
+                     {"goal_met", met}});
   }
   out["by_spin"] = spins;  // medians over the runs
   out["runs"] = runs;
+  out["goal"] = "replay error p99 <= 1.5 x live delivery p99, same run";
   out["goal_met_with_spin_us"] = meets ? nlohmann::ordered_json(*meets) : nullptr;
   out["goal_met"] = meets.has_value();
   return out;
@@ -572,7 +626,7 @@ static int run(int argc, char** argv) {
   int repeats = 3;
   std::optional<uint32_t> domain_option;
   double replay_seconds = 5.0;
-  std::vector<long> replay_spins_us{0, 100, 300};  // 0: sleeping only, the Replayer's default
+  std::vector<long> replay_spins_us{0, 20, 50, 100};  // 0: sleeping only, the Replayer's default
   int replay_repeats = 3;
   std::vector<uint32_t> sizes_to_run{64u, 1024u, 16384u};
   std::vector<armstack::log::Compression> compressions{armstack::log::Compression::zstd,
@@ -707,16 +761,18 @@ static int run(int argc, char** argv) {
   ok = ok && out["replay_timing"]["goal_met"].get<bool>();
   if (!json) {
     const auto& t = out["replay_timing"];
-    std::printf("replay timing, %s intervals: source pacing (live delivery) p99 %.1f us\n",
-                t["source_pacing_error"]["intervals"].dump().c_str(),
-                t["source_pacing_error"]["p99_us"].get<double>());
+    std::printf(
+        "replay timing, %s intervals: live delivery p99 %.1f us (to the recorder %.1f us)\n",
+        t["source_pacing_error"]["intervals"].dump().c_str(),
+        t["live_delivery_error"]["p99_us"].get<double>(),
+        t["source_pacing_error"]["p99_us"].get<double>());
     for (const auto& spin : t["by_spin"]) {
       std::printf(
-          "  spin %5ld us: error p50 %.1f us p99 %.1f us max %.1f us; replayer sent late by p99 "
-          "%.1f us, cpu %.0f%%%s\n",
+          "  spin %5ld us: error p50 %.1f us p99 %.1f us (%.2f x live) max %.1f us; replayer sent "
+          "late by p99 %.1f us, cpu %.0f%%%s\n",
           spin["spin_us"].get<long>(), spin["p50_us"].get<double>(), spin["p99_us"].get<double>(),
-          spin["max_us"].get<double>(), spin["replayer_late_p99_us"].get<double>(),
-          spin["replayer_cpu_percent"].get<double>(),
+          spin["ratio_to_live_p99"].get<double>(), spin["max_us"].get<double>(),
+          spin["replayer_late_p99_us"].get<double>(), spin["replayer_cpu_percent"].get<double>(),
           spin["all_received"].get<bool>() ? "" : " (samples missing)");
     }
   }
