@@ -30,7 +30,9 @@
 // it sent each message (Replayer::timing, written to OUT) are reported per
 // spin. The peer, live delivery: before each round of replays the paced
 // publisher runs again straight to a raw reader here in the replays' domain,
-// error = |arrival interval - source-timestamp interval|, the same measure.
+// error = |arrival interval - 1 ms| (the interval it means to keep, as the
+// replay means the recorded one; both pay their publisher's wake-ups and the
+// delivery), and, DDS alone, |arrival interval - source timestamp interval|.
 // Goal: replay error p99 <= 1.5 x live delivery p99 (medians over the
 // rounds), met by the first --replay-spin-us setting that reaches it. Also
 // reported: |recorded interval - source interval| at the recorder itself.
@@ -40,6 +42,7 @@
 //                     [--replay-repeats N] [--sizes B,B,...] [--compressions zstd,lz4,none]
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -163,6 +166,9 @@ int publish_paced(uint32_t domain, double seconds) {
   sample.data._buffer = bytes.data();
   sample.data._length = sample.data._maximum = static_cast<uint32_t>(bytes.size());
   sample.data._release = false;
+  // Wakes on time, not up to the default 50 us of timer slack later: the
+  // Replayer it is compared with does the same.
+  (void)prctl(PR_SET_TIMERSLACK, 1, 0, 0, 0);
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   const auto count = static_cast<uint64_t>(seconds * 1000);
@@ -402,10 +408,17 @@ struct ArrivalReader {
   }
 };
 
-// Live delivery, the replay's peer: the paced 1 kHz publisher straight to a
-// raw reader here. Error per consecutive pair = |arrival interval - source
-// timestamp interval|, the same measure as a replay's against its recording.
-std::vector<double> live_delivery_once(const char* self, uint32_t domain, double seconds) {
+// Live publishing, the replay's peer: the paced 1 kHz publisher straight to
+// a raw reader here. Per consecutive pair:
+//   schedule  |arrival interval - 1 ms|, against the interval the publisher
+//             means, as a replay's error is against the recorded one (the
+//             goal's peer: both pay their publisher's wake-ups and delivery);
+//   delivery  |arrival interval - source timestamp interval|, DDS alone.
+struct LiveErrors {
+  std::vector<double> schedule_us, delivery_us;
+};
+
+LiveErrors live_delivery_once(const char* self, uint32_t domain, double seconds) {
   ArrivalReader rx;
   std::map<uint64_t, Arrival> arrivals;
   {
@@ -417,15 +430,16 @@ std::vector<double> live_delivery_once(const char* self, uint32_t domain, double
     std::lock_guard lock(rx.mutex);
     arrivals = std::move(rx.arrivals);
   }
-  std::vector<double> errors_us;
+  LiveErrors errors;
   for (auto it = arrivals.begin(); it != arrivals.end(); ++it) {
     const auto next = std::next(it);
     if (next == arrivals.end() || next->first != it->first + 1) continue;
     const double arrived = static_cast<double>(next->second.at - it->second.at);
     const double sent = static_cast<double>(next->second.source - it->second.source);
-    errors_us.push_back(std::abs(arrived - sent) * 1e-3);
+    errors.schedule_us.push_back(std::abs(arrived - 1e6) * 1e-3);
+    errors.delivery_us.push_back(std::abs(arrived - sent) * 1e-3);
   }
-  return errors_us;
+  return errors;
 }
 
 // One replay of `file` into `domain` with `spin_us` of busy-waiting: the
@@ -515,14 +529,16 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
   std::map<long, SpinResult> by_spin;
   nlohmann::ordered_json runs = nlohmann::ordered_json::array();
   const uint32_t target = domain + 1;
-  std::vector<double> live_p50, live_p99;
+  std::vector<double> live_p50, live_p99, delivery_p99;
   for (int k = 0; k < repeats; ++k) {
     // The peer, in the same domain right before this round of replays.
-    const std::vector<double> live_us = live_delivery_once(self, target, seconds);
-    live_p50.push_back(percentile(live_us, 0.5));
-    live_p99.push_back(percentile(live_us, 0.99));
-    nlohmann::ordered_json live = error_json(live_us);
-    live["live_delivery"] = true;
+    const LiveErrors live_us = live_delivery_once(self, target, seconds);
+    live_p50.push_back(percentile(live_us.schedule_us, 0.5));
+    live_p99.push_back(percentile(live_us.schedule_us, 0.99));
+    delivery_p99.push_back(percentile(live_us.delivery_us, 0.99));
+    nlohmann::ordered_json live = error_json(live_us.schedule_us);
+    live["live"] = true;
+    live["delivery_only"] = error_json(live_us.delivery_us);
     runs.push_back(live);
     for (long spin : spins_us) {
       const ReplayRun run = replay_once(self, target, spin, file);
@@ -564,12 +580,15 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
   out["source_pacing_error"] = error_json(source_us);
   const auto median = [](const std::vector<double>& v) { return percentile(v, 0.5); };
   const double live = median(live_p99);
-  out["live_delivery_error"] = {{"p50_us", median(live_p50)},
-                                {"p99_us", live},
-                                {"p99_us_of_each_run", live_p99},
-                                {"method",
-                                 "the paced publisher straight to a raw reader, right before "
-                                 "each round of replays; |arrival - source interval|"}};
+  out["live_delivery_error"] = {
+      {"p50_us", median(live_p50)},
+      {"p99_us", live},
+      {"p99_us_of_each_run", live_p99},
+      {"delivery_only_p99_us", median(delivery_p99)},
+      {"method",
+       "the paced 1 kHz publisher (1 ns timer slack, as the Replayer) straight to a raw reader, "
+       "right before each round of replays; |arrival interval - 1 ms|; delivery_only: "
+       "|arrival - source timestamp interval|"}};
   nlohmann::ordered_json spins = nlohmann::ordered_json::array();
   // Issue 18's goal: replay error p99 <= 1.5 x the live delivery p99 of the
   // same run, medians over the rounds; the first setting that meets it.
@@ -762,9 +781,11 @@ static int run(int argc, char** argv) {
   if (!json) {
     const auto& t = out["replay_timing"];
     std::printf(
-        "replay timing, %s intervals: live delivery p99 %.1f us (to the recorder %.1f us)\n",
+        "replay timing, %s intervals: live delivery p99 %.1f us (DDS alone %.1f us, to the "
+        "recorder %.1f us)\n",
         t["source_pacing_error"]["intervals"].dump().c_str(),
         t["live_delivery_error"]["p99_us"].get<double>(),
+        t["live_delivery_error"]["delivery_only_p99_us"].get<double>(),
         t["source_pacing_error"]["p99_us"].get<double>());
     for (const auto& spin : t["by_spin"]) {
       std::printf(
