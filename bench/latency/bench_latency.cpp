@@ -1166,7 +1166,8 @@ int run(Options o) {
     out["interleaved_goal_met"] = r <= 1.3;
   }
   // Transport alone: the e2e minus the stages' compute for the bench's goal.
-  for (auto& [name, d] : deployments.items()) {
+  for (auto it = out["deployments"].begin(); it != out["deployments"].end(); ++it) {
+    Json& d = it.value();
     if (!d["e2e_p50_us"].is_number() ||
         !d["interleaved_spaced_floor"]["one_way_p50_us"].is_number()) {
       continue;
