@@ -90,6 +90,7 @@ if(ARMSTACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   include(GoogleTest)
+  armstack_test_precompiled_headers()
   add_subdirectory(tests)
 endif()
 

@@ -43,6 +43,12 @@ function(armstack_add_gtest)
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   armstack_warnings(${ARG_NAME})
+  if(TARGET armstack_test_pch)
+    # Eigen's include path too: a source whose flags the header does not fit
+    # includes its headers as text.
+    target_link_libraries(${ARG_NAME} PRIVATE Eigen3::Eigen)
+    target_precompile_headers(${ARG_NAME} REUSE_FROM armstack_test_pch)
+  endif()
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
@@ -64,4 +70,22 @@ function(armstack_add_gtest)
   gtest_discover_tests(${ARG_NAME}
     DISCOVERY_TIMEOUT 30
     PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} RUN_SERIAL ${serial})
+endfunction()
+
+# Precompiled headers for the tests: GoogleTest, Eigen and the standard
+# headers nearly every test includes, parsed once for all test executables
+# (each reuses armstack_test_pch's) instead of once per test source file.
+# Off for the fuzz build (clang, instrumented) or with -DARMSTACK_PCH=OFF.
+option(ARMSTACK_PCH "Precompile the headers the tests share" ON)
+function(armstack_test_precompiled_headers)
+  if(NOT ARMSTACK_PCH OR ARMSTACK_BUILD_FUZZERS)
+    return()
+  endif()
+  add_library(armstack_test_pch STATIC ${PROJECT_SOURCE_DIR}/cmake/pch_anchor.cpp)
+  target_link_libraries(armstack_test_pch PRIVATE GTest::gtest Eigen3::Eigen)
+  armstack_warnings(armstack_test_pch)
+  target_precompile_headers(armstack_test_pch PRIVATE
+    <gtest/gtest.h> <Eigen/Dense>
+    <algorithm> <chrono> <cmath> <cstdint> <filesystem> <functional> <map> <memory>
+    <optional> <sstream> <string> <thread> <vector>)
 endfunction()
