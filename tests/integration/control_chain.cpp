@@ -1,6 +1,7 @@
 #include "control_chain.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <thread>
 
 #include "armstack/runtime/topics.hpp"
@@ -19,7 +20,7 @@ void ControlChainTest::start(const std::string& robot_file,
   env_["ARMSTACK_DOMAIN"] = std::to_string(domain_.id());
   std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   std::replace(name.begin(), name.end(), '/', '_');
-  logs_ = std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/logs/" + name;
+  logs_ = (std::filesystem::path(ARMSTACK_TEST_OUTPUT_DIR) / "logs" / name).string();
   std::filesystem::create_directories(logs_);
   control_log_ = logs_ + "/control.csv";
   ServiceChainOptions chain;

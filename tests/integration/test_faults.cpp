@@ -14,6 +14,7 @@
 // all; a killed logger loses at most its open chunk, its restart writes on.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <ostream>
 
 #include "armstack/fault_matrix/fault_matrix.hpp"
@@ -38,10 +39,10 @@ class Faults : public ::testing::TestWithParam<Scenario> {};
 TEST_P(Faults, SafeArmFinalStatusNoStaleActionRecovery) {
   const Scenario& s = GetParam();
   testing::TestDomain domain;
-  const auto r =
-      fault_matrix::run(s, domain.id(),
-                        {ARMSTACK_BIN_DIR, ARMSTACK_SOURCE_DIR,
-                         std::string(ARMSTACK_TEST_OUTPUT_DIR) + "/logs/faults/" + s.name()});
+  const auto r = fault_matrix::run(
+      s, domain.id(),
+      {ARMSTACK_BIN_DIR, ARMSTACK_SOURCE_DIR,
+       std::filesystem::path(ARMSTACK_TEST_OUTPUT_DIR) / "logs" / "faults" / s.name()});
   ASSERT_TRUE(r.setup_error.empty()) << r.setup_error << "\n" << r.log;
   const auto print = [&](const char* what, const std::optional<double>& v, double bound) {
     if (v) std::printf("%s: %s %.0f ms (bound %.0f ms)\n", s.name().c_str(), what, *v, bound);

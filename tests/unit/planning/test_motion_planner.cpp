@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <random>
 
 #include "armstack/planning/motion_planner.hpp"
@@ -8,7 +9,8 @@ namespace armstack::planning {
 namespace {
 
 config::RobotConfig robot(const std::string& name) {
-  return config::load_robot(std::string(ARMSTACK_SOURCE_DIR) + "/deploy/robots/" + name + ".pbtxt");
+  return config::load_robot(std::filesystem::path(ARMSTACK_SOURCE_DIR) / "deploy" / "robots" /
+                            (name + ".pbtxt"));
 }
 
 // Independent limit check from the config (not MotionPlanner::check).
