@@ -1031,7 +1031,8 @@ int run(Options o) {
   compute["goal_met"] = compute_2s <= kComputeGoalUs;
   compute["method"] =
       "MotionPlanner::plan and model::solve_path in this process, thread CPU time, median of " +
-      std::to_string(kComputeRepeats) + " alternating runs";
+      std::to_string(kComputeRepeats) +
+      " alternating runs: warm caches, where a service's one goal after a pause runs cold";
   if (!o.json) {
     std::cerr << "compute: 2 s LIN goal " << compute_2s << " us, bench goal " << compute_goal
               << " us (planner + ik)\n";
@@ -1180,7 +1181,8 @@ int run(Options o) {
   }
   out["compute"] = compute;
   // The all_in_one goal: one spaced hop + the compute + 50 us.
-  if (deployments.contains("all_in_one") && deployments["all_in_one"]["e2e_p50_us"].is_number()) {
+  if (deployments.contains("all_in_one") && deployments["all_in_one"]["e2e_p50_us"].is_number() &&
+      deployments["all_in_one"]["interleaved_spaced_floor"]["one_way_p50_us"].is_number()) {
     const auto& d = deployments["all_in_one"];
     const double bound =
         d["interleaved_spaced_floor"]["one_way_p50_us"].get<double>() + compute_goal + 50.0;

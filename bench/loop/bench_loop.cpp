@@ -33,6 +33,7 @@
 #include <sched.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -458,7 +459,11 @@ int run(const Options& o) {
   bool met = !rounds.empty();
   for (auto& [key, v] : ratios) {
     const std::string phase = key.substr(0, key.find('/')), loop = key.substr(key.find('/') + 1);
-    const double median = percentile(v, 0.5);
+    // The middle round; with an even count the mean of the middle two (the
+    // nearest-rank percentile would take the better one).
+    std::sort(v.begin(), v.end());
+    const size_t m = v.size() / 2;
+    const double median = v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
     Json& l = phases[phase][loop];
     l["jitter_p99_ratio_to_bare"] = number(median, 1000);
     l["jitter_p99_ratio_each_round"] = v;

@@ -424,7 +424,12 @@ LiveErrors live_delivery_once(const char* self, uint32_t domain, double seconds)
   {
     armstack::dds::Participant participant(armstack::dds::DomainOptions{domain, {}});
     const dds_entity_t reader = rx.attach(participant);
-    wait_child(spawn(self, {"--publish-paced", std::to_string(domain), std::to_string(seconds)}));
+    const ChildExit publisher = wait_child(
+        spawn(self, {"--publish-paced", std::to_string(domain), std::to_string(seconds)}));
+    if (publisher.code != 0) {
+      throw std::runtime_error("the live 1 kHz publisher exited with " +
+                               std::to_string(publisher.code) + " (the replay's peer)");
+    }
     std::this_thread::sleep_for(100ms);
     (void)dds_delete(reader);  // waits for a listener still running
     std::lock_guard lock(rx.mutex);
@@ -578,7 +583,11 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
   out["recorded"] = recorded.size();
   out["recorded_seconds"] = recorded_seconds;
   out["source_pacing_error"] = error_json(source_us);
-  const auto median = [](const std::vector<double>& v) { return percentile(v, 0.5); };
+  // Over the rounds that measured something (a round without intervals is NaN).
+  const auto median = [](std::vector<double> v) {
+    std::erase_if(v, [](double x) { return std::isnan(x); });
+    return percentile(v, 0.5);
+  };
   const double live = median(live_p99);
   out["live_delivery_error"] = {
       {"p50_us", median(live_p50)},

@@ -514,6 +514,10 @@ namespace {
 std::optional<Arm3RSolution> solve_tracked(const Arm3RGeometry& g, const Arm3RIkRequest& req,
                                            const Eigen::Vector3d& current,
                                            const JointLimits3* limits) {
+  // Far out (a joint many turns round), `current + wrap(q - current)` rounds
+  // to the precision of `current` and the branches' separations shrink: at
+  // 1e3 rad that rounding is ~1e-13 rad, far inside the margin below.
+  if (!(current.cwiseAbs().maxCoeff() <= 1e3)) return std::nullopt;
   const TargetFrame f = make_frame(g, req, current[0]);
   const bool front = angle_distance(f.yaw_front, current[0]) <= kPi / 2;
   const int sigma = wrap_angle(current[2]) > 0 ? -1 : +1;  // sigma = -sign(theta)

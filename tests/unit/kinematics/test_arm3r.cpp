@@ -501,7 +501,8 @@ TEST(Arm3RNearest, PathShortcutGivesTheFullSearchAnswerBitForBit) {
     const Eigen::Vector3d q_true(rng.angle(), rng.angle(), rng.angle());
     // Mostly a path step away (the shortcut's case), sometimes anywhere.
     const double step = n % 5 == 0 ? kPi : 0.02;
-    const Eigen::Vector3d current = q_true + rng.vec3(-step, step);
+    Eigen::Vector3d current = q_true + rng.vec3(-step, step);
+    if (n % 7 == 0) current[0] += n % 2 == 0 ? 1e17 : 2e3;  // many turns round: no shortcut
     Arm3RIkRequest req{arm3r_forward(g, q_true)};
     req.velocity = rng.vec3(-0.5, 0.5);
     req.acceleration = rng.vec3(-2.0, 2.0);
