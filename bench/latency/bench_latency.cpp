@@ -1033,7 +1033,7 @@ int run(Options o) {
       "MotionPlanner::plan and model::solve_path in this process, thread CPU time, median of " +
       std::to_string(kComputeRepeats) +
       " alternating runs: warm caches, where a service's one goal after a pause runs cold";
-  if (!o.json) {
+  if (!o.json && !o.compute_only) {
     std::cerr << "compute: 2 s LIN goal " << compute_2s << " us, bench goal " << compute_goal
               << " us (planner + ik)\n";
   }

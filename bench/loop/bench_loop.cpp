@@ -457,19 +457,16 @@ int run(const Options& o) {
   // The summary: the last round's figures, with the goal's medians and sums.
   Json phases = rounds.empty() ? Json::object() : rounds.back();
   bool met = !rounds.empty();
-  for (auto& [key, v] : ratios) {
+  for (const auto& [key, v] : ratios) {
     const std::string phase = key.substr(0, key.find('/')), loop = key.substr(key.find('/') + 1);
-    // The middle round; with an even count the mean of the middle two (the
-    // nearest-rank percentile would take the better one).
-    std::sort(v.begin(), v.end());
-    const size_t m = v.size() / 2;
-    const double median = v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+    // An unmeasured round is an infinite ratio here, so it counts against the goal.
+    const double ratio = median(v);
     Json& l = phases[phase][loop];
-    l["jitter_p99_ratio_to_bare"] = number(median, 1000);
-    l["jitter_p99_ratio_each_round"] = v;
+    l["jitter_p99_ratio_to_bare"] = number(ratio, 1000);
+    l["jitter_p99_ratio_each_round"] = v;  // in round order
     l["overruns_all_rounds"] = overruns[key];
     l["bare_overruns_all_rounds"] = bare_overruns[key];
-    const bool loop_met = std::isfinite(median) && median <= 1.1 && std::isfinite(overruns[key]) &&
+    const bool loop_met = std::isfinite(ratio) && ratio <= 1.1 && std::isfinite(overruns[key]) &&
                           overruns[key] <= std::ceil(1.1 * bare_overruns[key]);
     l["goal_met"] = loop_met;
     met = met && loop_met;

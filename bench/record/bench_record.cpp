@@ -584,10 +584,7 @@ nlohmann::ordered_json run_replay_timing(const char* self, uint32_t domain, doub
   out["recorded_seconds"] = recorded_seconds;
   out["source_pacing_error"] = error_json(source_us);
   // Over the rounds that measured something (a round without intervals is NaN).
-  const auto median = [](std::vector<double> v) {
-    std::erase_if(v, [](double x) { return std::isnan(x); });
-    return percentile(v, 0.5);
-  };
+  using armstack::bench::median;
   const double live = median(live_p99);
   out["live_delivery_error"] = {
       {"p50_us", median(live_p50)},

@@ -63,6 +63,17 @@ inline double percentile(std::vector<double> v, double q) {
   return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
 }
 
+// The median of repeated measurements (rounds, repeats): NaN entries (a
+// round that measured nothing) left out, the mean of the middle two for an
+// even count; NaN when nothing is left.
+inline double median(std::vector<double> v) {
+  std::erase_if(v, [](double x) { return std::isnan(x); });
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
 inline double us(int64_t ns) {
   return static_cast<double>(ns) * 1e-3;
 }
